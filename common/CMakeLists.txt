@@ -1,0 +1,13 @@
+# lightcap::common: geometry, camera models, studio description, calibration files, wire helpers, logging.
+# Depends on proto/ and third-party libraries only; never on edge/, sim/ or host/ (checked at build time).
+set(base_sources base/error.cc base/log.cc)
+set(geometry_sources)
+set(camera_sources camera/camera_model.cc)
+set(studio_sources)
+set(io_sources)
+set(wire_sources)
+
+lightcap_add_library(common
+  SOURCES ${base_sources} ${geometry_sources} ${camera_sources} ${studio_sources} ${io_sources} ${wire_sources}
+  PUBLIC_DEPS lightcap::proto Eigen3::Eigen opencv_core
+  PRIVATE_DEPS yaml-cpp)

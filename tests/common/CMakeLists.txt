@@ -1,0 +1,6 @@
+# Unit tests of common/, one binary per concept folder.
+foreach(area base geometry camera studio io wire)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt")
+    add_subdirectory(${area})
+  endif()
+endforeach()

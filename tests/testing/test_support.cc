@@ -1,0 +1,66 @@
+// Test support: data folder lookup, seeds keyed on the test name, scratch folders.
+#include "tests/testing/test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <string>
+
+namespace lightcap::testing {
+
+std::filesystem::path SourceDir() {
+  if (const char* env = std::getenv("LIGHTCAP_SOURCE_DIR"); env != nullptr && *env != '\0') return env;
+#ifdef LIGHTCAP_SOURCE_DIR_DEFAULT
+  return LIGHTCAP_SOURCE_DIR_DEFAULT;
+#else
+  return std::filesystem::current_path();
+#endif
+}
+
+std::filesystem::path DataDir() {
+  if (const char* env = std::getenv("LIGHTCAP_DATA_DIR"); env != nullptr && *env != '\0') return env;
+  return SourceDir() / ".." / "shared" / "data";
+}
+
+std::filesystem::path FindData(const std::string& relative) {
+  std::filesystem::path p = DataDir() / relative;
+  std::error_code ec;
+  return std::filesystem::exists(p, ec) ? p : std::filesystem::path();
+}
+
+std::string MissingDataMessage(const std::string& relative) {
+  return "real data '" + relative + "' not found under " + DataDir().string() +
+         " (set LIGHTCAP_DATA_DIR to the shared data folder to run this test)";
+}
+
+uint64_t TestSeed() {
+  if (const char* env = std::getenv("LIGHTCAP_TEST_SEED"); env != nullptr && *env != '\0') {
+    return std::strtoull(env, nullptr, 10);
+  }
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = info == nullptr ? "no-test" : std::string(info->test_suite_name()) + "." + info->name();
+  // FNV-1a: stable across compilers and runs (std::hash is not).
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : name) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  ::testing::Test::RecordProperty("seed", std::to_string(h));
+  return h;
+}
+
+std::mt19937_64 TestRng() { return std::mt19937_64(TestSeed()); }
+
+std::filesystem::path ScratchDir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = info == nullptr ? "no-test" : std::string(info->test_suite_name()) + "." + info->name();
+  for (char& c : name) {
+    if (c == '/') c = '_';
+  }
+  std::filesystem::path dir = std::filesystem::temp_directory_path() / ("lightcap-test-" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace lightcap::testing

@@ -1,0 +1,38 @@
+// Test support shared by every test binary: the real-data folder, seeded randomness, scratch folders.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <random>
+#include <string>
+
+namespace lightcap::testing {
+
+// The shared real-data folder: $LIGHTCAP_DATA_DIR, else <repo>/../shared/data. May not exist.
+std::filesystem::path DataDir();
+
+// <DataDir()>/<relative> if it exists; otherwise empty, and the caller should GTEST_SKIP() with
+// MissingDataMessage(relative), which says what is missing and how to point at it.
+std::filesystem::path FindData(const std::string& relative);
+std::string MissingDataMessage(const std::string& relative);
+
+// The repository root ($LIGHTCAP_SOURCE_DIR set by ctest, else the compile-time source dir).
+std::filesystem::path SourceDir();
+
+// A seed keyed on the running test's full name (PoseLib style), overridable with $LIGHTCAP_TEST_SEED.
+// The seed is recorded as a test property ("seed") so a failure names it.
+uint64_t TestSeed();
+
+// A generator seeded with TestSeed().
+std::mt19937_64 TestRng();
+
+// A fresh, empty folder under the system temp dir named after the running test; removed by the caller or left
+// for inspection when the test fails.
+std::filesystem::path ScratchDir();
+
+}  // namespace lightcap::testing
+
+// Skips the running test with a visible message when real data is missing.
+#define LIGHTCAP_REQUIRE_DATA(var, relative)                                      \
+  const std::filesystem::path var = ::lightcap::testing::FindData(relative);      \
+  if (var.empty()) GTEST_SKIP() << ::lightcap::testing::MissingDataMessage(relative)
