@@ -5,7 +5,7 @@ set(geometry_sources)
 set(camera_sources camera/camera_model.cc)
 set(studio_sources)
 set(io_sources)
-set(wire_sources)
+set(wire_sources wire/envelope.cc wire/record_log.cc)
 
 lightcap_add_library(common
   SOURCES ${base_sources} ${geometry_sources} ${camera_sources} ${studio_sources} ${io_sources} ${wire_sources}

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages lightcap needs natively; does nothing when they are all present (idempotent).
+# Usage: scripts/deps.sh            (build + test + bench dependencies of the native build)
+set -euo pipefail
+
+packages=(
+  g++ cmake ninja-build pkg-config ccache
+  libeigen3-dev libopencv-dev libceres-dev libprotobuf-dev protobuf-compiler
+  libzmq3-dev cppzmq-dev libcamera-dev libgphoto2-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$p")
+done
+
+if ((${#missing[@]} == 0)); then
+  echo "deps: all ${#packages[@]} Debian packages present"
+  exit 0
+fi
+
+if [[ $(id -u) -ne 0 ]]; then
+  SUDO=sudo
+else
+  SUDO=
+fi
+echo "deps: installing ${#missing[@]} missing Debian packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+# --no-remove: never let apt remove a package to satisfy another (it fails instead, and says why).
+$SUDO apt-get install -y -qq --no-remove --no-install-recommends "${missing[@]}"
+echo "deps: done"

@@ -1,0 +1,1 @@
+lightcap_add_test(common_wire_test SOURCES envelope_test.cc record_log_test.cc DEPS lightcap::common)
