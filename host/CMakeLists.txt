@@ -1,2 +1,5 @@
 # lightcap::host and the lightcap CLI: ingest, calibration, registration, probe, lights, export.
-lightcap_add_executable(lightcap SOURCES cli/main.cc DEPS lightcap::common)
+lightcap_find(CLI11 DEBIAN libcli11-dev)
+lightcap_add_executable(lightcap
+  SOURCES cli/main.cc cli/version_command.cc cli/check_command.cc cli/log_command.cc
+  DEPS lightcap::common CLI11::CLI11)

@@ -1,5 +1,5 @@
 # lightcap::proto: the wire and session-log schema (lightcap.v1), generated at build time, never committed.
-lightcap_add_library(proto SOURCES lightcap/v1/wire.proto PUBLIC_DEPS protobuf::libprotobuf)
+lightcap_add_library(proto SOURCES lightcap/v1/wire.proto lightcap/v1/session.proto PUBLIC_DEPS protobuf::libprotobuf)
 protobuf_generate(TARGET lightcap_proto LANGUAGE cpp
                   IMPORT_DIRS "${CMAKE_CURRENT_SOURCE_DIR}"
                   PROTOC_OUT_DIR "${PROJECT_BINARY_DIR}/proto")

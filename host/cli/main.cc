@@ -1,26 +1,39 @@
-// lightcap: the host command line.
+// lightcap: the host command line (docs/cli.md). Every error leaves as one line and a non-zero exit code.
 #include <cstdio>
 #include <exception>
 #include <string>
 
 #include "common/base/error.h"
-
-namespace {
-
-int Run(int argc, char** argv) {
-  if (argc >= 2 && std::string(argv[1]) == "version") {
-    std::printf("lightcap %s\n", LIGHTCAP_VERSION);
-    return 0;
-  }
-  std::fputs("usage: lightcap <command> [options]   (lightcap --help for the commands)\n", stderr);
-  return 2;
-}
-
-}  // namespace
+#include "host/cli/commands.h"
 
 int main(int argc, char** argv) {
+  CLI::App app{"lightcap: measure the lights of a studio (docs/cli.md)", "lightcap"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("lightcap ") + LIGHTCAP_VERSION);
+  lightcap::cli::CommandAction action;
+  lightcap::cli::RegisterVersionCommand(app, &action);
+  lightcap::cli::RegisterCheckCommand(app, &action);
+  lightcap::cli::RegisterLogCommand(app, &action);
+  bool known = argc < 2 || argv[1][0] == '-';
+  for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->get_name() == argv[1];
+  if (!known) {
+    std::fprintf(stderr, "lightcap: unknown command '%s' (lightcap --help lists the commands)\n", argv[1]);
+    return 2;
+  }
   try {
-    return Run(argc, argv);
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "lightcap: %s (lightcap --help lists the commands)\n", e.what());
+    return 2;
+  }
+  try {
+    return action ? action() : 2;
   } catch (const lightcap::InputError& e) {
     std::fprintf(stderr, "lightcap: %s\n", e.what());
     return 2;

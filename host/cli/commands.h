@@ -1,0 +1,18 @@
+// The lightcap subcommands: each file registers one command family on the CLI11 app.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace lightcap::cli {
+
+// What a registered command runs after parsing; returns the process exit code (docs/cli.md).
+using CommandAction = std::function<int()>;
+
+// Registers `version` / `check` / `log dump` ...; *action is set to the chosen command's body.
+void RegisterVersionCommand(CLI::App& app, CommandAction* action);
+void RegisterCheckCommand(CLI::App& app, CommandAction* action);
+void RegisterLogCommand(CLI::App& app, CommandAction* action);
+
+}  // namespace lightcap::cli
