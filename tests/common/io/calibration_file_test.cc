@@ -1,0 +1,367 @@
+// Tests of calibration files: OpenCV reads ours unchanged, we read OpenCV's own sample output, exact round trips,
+// and one-line errors naming file and node.
+#include "common/io/calibration_file.h"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <opencv2/core.hpp>
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <random>
+
+#include "common/base/error.h"
+#include "common/io/text_file.h"
+#include "tests/testing/test_support.h"
+
+namespace lightcap {
+namespace {
+
+template <typename Fn>
+std::string ErrorOf(Fn&& fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("unexpected exception: ") + e.what();
+  }
+  return "no exception";
+}
+
+uint64_t Bits(double v) { return std::bit_cast<uint64_t>(v); }
+
+// What the writer stores for v: v itself, except −0 → +0 (OpenCV's formatter drops the sign of zero, so the
+// writer stores +0 deliberately rather than by accident).
+uint64_t WrittenBits(double v) { return Bits(v == 0.0 ? 0.0 : v); }
+
+// A double with a random mantissa and a random exponent: no short decimal form, so a lossy writer shows.
+double Awkward(std::mt19937_64& rng, double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(rng) * (1.0 + std::ldexp(1.0, -40));
+}
+
+MultiCameraCalibration RandomCalibration(std::mt19937_64& rng) {
+  MultiCameraCalibration c;
+  for (int i = 0; i < 3; ++i) {
+    CalibratedCamera cam;
+    cam.id = "cam" + std::to_string(i);
+    cam.role = i == 2 ? CameraRole::kPrincipal : CameraRole::kWitness;
+    const bool fisheye = i == 1;
+    cam.intrinsics.model = fisheye ? CameraModel(KannalaBrandt{}) : CameraModel(PinholeBrownConrady{});
+    cam.intrinsics.width = 1920;
+    cam.intrinsics.height = 1080;
+    cam.intrinsics.params = {Awkward(rng, 800, 2000), Awkward(rng, 800, 2000), Awkward(rng, 900, 1000),
+                             Awkward(rng, 500, 600)};
+    for (int k = 0; k < (fisheye ? 4 : 5); ++k) cam.intrinsics.params.push_back(Awkward(rng, -0.3, 0.3) * 1e-3);
+    cam.intrinsics.params[5] = -0.0;  // stored as +0 (see WrittenBits)
+    const Eigen::Vector3d axis = Eigen::Vector3d(Awkward(rng, -1, 1), Awkward(rng, -1, 1), 1).normalized();
+    cam.T_world_cam = Rigid3d::FromAngleAxisTranslation(
+        Awkward(rng, -3, 3) * axis, Eigen::Vector3d(Awkward(rng, -5, 5), Awkward(rng, -5, 5), Awkward(rng, 0, 3)));
+    for (std::size_t k = 0; k < cam.intrinsics.params.size(); ++k) cam.intrinsics_sigma.push_back(Awkward(rng, 0, 1));
+    Eigen::Matrix<double, 6, 1> pose_sigma;
+    for (int k = 0; k < 6; ++k) pose_sigma(k) = Awkward(rng, 1e-6, 1e-2);
+    cam.pose_sigma = pose_sigma;
+    cam.rms_px = Awkward(rng, 0.1, 0.5);
+    cam.num_observations = 1000 + i;
+    c.cameras.push_back(cam);
+  }
+  c.cameras[2].intrinsics_sigma.clear();  // optional nodes may be absent
+  c.cameras[2].pose_sigma.reset();
+  c.cameras[2].rms_px.reset();
+  c.cameras[2].num_observations.reset();
+  return c;
+}
+
+// Writes `text` (an OpenCV FileStorage file) to the scratch folder.
+std::filesystem::path WriteText(const std::string& name, const std::string& text) {
+  const std::filesystem::path path = testing::ScratchDir() / name;
+  WriteTextFileAtomically(path, text);
+  return path;
+}
+
+// A valid one-camera multi-camera file as text, written with plain OpenCV; `extra` adds nodes to the camera map,
+// `k` and `d` replace the camera matrix and distortion.
+std::string OneCameraText(const std::function<void(cv::FileStorage&)>& extra = {}, cv::Mat k = {}, cv::Mat d = {},
+                          bool with_pose = true) {
+  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  fs << "format"
+     << "lightcap.calibration/1"
+     << "num_cameras" << 1 << "cameras"
+     << "["
+     << "{";
+  fs << "id"
+     << "w0"
+     << "role"
+     << "witness"
+     << "model"
+     << "pinhole_brown_conrady";
+  fs << "image_width" << 640 << "image_height" << 480;
+  fs << "camera_matrix" << (k.empty() ? cv::Mat(cv::Matx33d(500, 0, 320, 0, 500, 240, 0, 0, 1)) : k);
+  fs << "distortion_coefficients" << (d.empty() ? cv::Mat(cv::Matx<double, 1, 5>(0.1, -0.01, 0, 0, 0.001)) : d);
+  if (with_pose) fs << "T_world_cam" << cv::Mat(cv::Matx44d::eye());
+  if (extra) extra(fs);
+  fs << "}"
+     << "]";
+  return fs.releaseAndGetString();
+}
+
+TEST(CalibrationFileTest, PlainOpenCvReadsOurFileBitIdentically) {
+  SCOPED_TRACE("seed " + std::to_string(testing::TestSeed()) + " (rerun with LIGHTCAP_TEST_SEED)");
+  std::mt19937_64 rng = testing::TestRng();
+  const MultiCameraCalibration calibration = RandomCalibration(rng);
+  const std::filesystem::path path = testing::ScratchDir() / "calibration.yaml";
+  WriteCalibrationFile(calibration, path);
+
+  // Only OpenCV from here on.
+  cv::FileStorage fs(path.string(), cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened());
+  EXPECT_EQ(static_cast<std::string>(fs["format"]), "lightcap.calibration/1");
+  EXPECT_EQ(static_cast<int>(fs["num_cameras"]), 3);
+  cv::FileNode cameras = fs["cameras"];
+  ASSERT_EQ(cameras.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    const CalibratedCamera& want = calibration.cameras[static_cast<std::size_t>(i)];
+    const std::vector<double>& p = want.intrinsics.params;
+    cv::Mat k, d, t;
+    cameras[i]["camera_matrix"] >> k;
+    cameras[i]["distortion_coefficients"] >> d;
+    cameras[i]["T_world_cam"] >> t;
+    EXPECT_EQ(static_cast<std::string>(cameras[i]["id"]), want.id);
+    EXPECT_EQ(static_cast<int>(cameras[i]["image_width"]), 1920);
+    ASSERT_EQ(k.type(), CV_64F);
+    ASSERT_EQ(k.size(), cv::Size(3, 3));
+    EXPECT_EQ(Bits(k.at<double>(0, 0)), WrittenBits(p[0]));
+    EXPECT_EQ(Bits(k.at<double>(1, 1)), WrittenBits(p[1]));
+    EXPECT_EQ(Bits(k.at<double>(0, 2)), WrittenBits(p[2]));
+    EXPECT_EQ(Bits(k.at<double>(1, 2)), WrittenBits(p[3]));
+    EXPECT_EQ(k.at<double>(0, 1), 0.0);
+    EXPECT_EQ(k.at<double>(2, 2), 1.0);
+    ASSERT_EQ(d.type(), CV_64F);
+    ASSERT_EQ(d.size(), cv::Size(static_cast<int>(p.size()) - 4, 1)) << "1 x N, OpenCV order";
+    for (int j = 0; j < d.cols; ++j)
+      EXPECT_EQ(Bits(d.at<double>(0, j)), WrittenBits(p[static_cast<std::size_t>(4 + j)])) << j;
+    ASSERT_EQ(t.size(), cv::Size(4, 4));
+    const Eigen::Matrix4d want_t = want.T_world_cam.ToMatrix4();
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) EXPECT_EQ(Bits(t.at<double>(r, c)), WrittenBits(want_t(r, c)));
+    }
+  }
+}
+
+TEST(CalibrationFileTest, OurRoundTripPreservesEveryDouble) {
+  SCOPED_TRACE("seed " + std::to_string(testing::TestSeed()) + " (rerun with LIGHTCAP_TEST_SEED)");
+  std::mt19937_64 rng = testing::TestRng();
+  const MultiCameraCalibration calibration = RandomCalibration(rng);
+  const std::filesystem::path path = testing::ScratchDir() / "calibration.yaml";
+  WriteCalibrationFile(calibration, path);
+  const MultiCameraCalibration back = ReadCalibrationFile(path);
+  ASSERT_EQ(back.cameras.size(), calibration.cameras.size());
+  for (std::size_t i = 0; i < back.cameras.size(); ++i) {
+    const CalibratedCamera& a = calibration.cameras[i];
+    const CalibratedCamera& b = back.cameras[i];
+    EXPECT_EQ(b.id, a.id);
+    EXPECT_EQ(b.role, a.role);
+    EXPECT_EQ(CameraModelName(b.intrinsics.model), CameraModelName(a.intrinsics.model));
+    EXPECT_EQ(b.intrinsics.width, a.intrinsics.width);
+    EXPECT_EQ(b.intrinsics.height, a.intrinsics.height);
+    ASSERT_EQ(b.intrinsics.params.size(), a.intrinsics.params.size());
+    for (std::size_t k = 0; k < a.intrinsics.params.size(); ++k) {
+      EXPECT_EQ(Bits(b.intrinsics.params[k]), WrittenBits(a.intrinsics.params[k])) << a.id << " param " << k;
+    }
+    // The file holds the rotation as a matrix, memory as a unit quaternion: matrix → quaternion → matrix
+    // rounds each entry by a few ε (16ε bounds it); the translation is copied, so it comes back bit-exact.
+    const Eigen::Matrix3d ra = a.T_world_cam.rotation.toRotationMatrix();
+    const Eigen::Matrix3d rb = b.T_world_cam.rotation.toRotationMatrix();
+    EXPECT_LE((ra - rb).cwiseAbs().maxCoeff(), 16 * std::numeric_limits<double>::epsilon()) << a.id;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(Bits(b.T_world_cam.translation(k)), WrittenBits(a.T_world_cam.translation(k))) << a.id;
+    }
+    EXPECT_EQ(b.intrinsics_sigma, a.intrinsics_sigma);
+    EXPECT_EQ(b.pose_sigma.has_value(), a.pose_sigma.has_value());
+    if (a.pose_sigma) {
+      EXPECT_EQ(*b.pose_sigma, *a.pose_sigma);
+    }
+    EXPECT_EQ(b.rms_px, a.rms_px);
+    EXPECT_EQ(b.num_observations, a.num_observations);
+  }
+  EXPECT_FALSE(std::filesystem::exists(path.string() + ".tmp"));
+}
+
+// OpenCV's own calibration output (samples/data/left_intrinsics.yml); reference values from its SOURCE.txt.
+TEST(CalibrationFileTest, ReadsOpenCvSampleOutput) {
+  LIGHTCAP_REQUIRE_DATA(path, "opencv_chessboard_640x480/left_intrinsics.yml");
+  const OpenCvCameraCalibration c = ReadOpenCvCalibrationFile(path);
+  const std::vector<double>& p = c.intrinsics.params;
+  EXPECT_EQ(CameraModelName(c.intrinsics.model), "pinhole_brown_conrady");
+  EXPECT_EQ(c.intrinsics.width, 640);
+  EXPECT_EQ(c.intrinsics.height, 480);
+  ASSERT_EQ(p.size(), 9u);
+  // SOURCE.txt prints 4 decimals for K and 5 for D: agreement to half a unit of the last printed digit.
+  EXPECT_NEAR(p[0], 535.9157, 5e-5);
+  EXPECT_NEAR(p[1], 535.9157, 5e-5);
+  EXPECT_NEAR(p[2], 342.2832, 5e-5);
+  EXPECT_NEAR(p[3], 235.5708, 5e-5);
+  const double d[] = {-0.26637, -0.03859, 0.00178, -0.00028, 0.23839};
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR(p[static_cast<std::size_t>(4 + k)], d[k], 5e-6) << k;
+  // And exactly the file's own digits.
+  EXPECT_EQ(p[0], 5.3591573396163199e+02);
+  EXPECT_EQ(p[8], 2.3839153080878486e-01);
+  ASSERT_TRUE(c.avg_reprojection_error_px.has_value());
+  EXPECT_NEAR(*c.avg_reprojection_error_px, 0.3926, 5e-5);
+  EXPECT_EQ(c.nframes, 13);
+  EXPECT_EQ(c.board_width, 9);
+  EXPECT_EQ(c.board_height, 6);
+  EXPECT_EQ(c.flags, 2);
+  EXPECT_EQ(ReadCameraIntrinsics(path).params, p);
+}
+
+TEST(CalibrationFileTest, SingleCameraFileInOpenCvSampleLayout) {
+  OpenCvCameraCalibration c;
+  c.intrinsics = {PinholeBrownConrady{}, 640, 480, {535.9, 535.8, 342.3, 235.6, -0.27, -0.04, 0.002, -0.0003, 0.24}};
+  c.avg_reprojection_error_px = 0.39;
+  c.nframes = 13;
+  c.board_width = 9;
+  c.board_height = 6;
+  c.square_size = 0.025;
+  const std::filesystem::path path = testing::ScratchDir() / "camera.yml";
+  WriteOpenCvCalibrationFile(c, path);
+  // Read like samples/cpp/calibration.cpp's users do.
+  cv::FileStorage fs(path.string(), cv::FileStorage::READ);
+  cv::Mat k, d;
+  fs["camera_matrix"] >> k;
+  fs["distortion_coefficients"] >> d;
+  EXPECT_EQ(static_cast<int>(fs["image_width"]), 640);
+  EXPECT_EQ(static_cast<int>(fs["image_height"]), 480);
+  EXPECT_EQ(static_cast<double>(fs["avg_reprojection_error"]), 0.39);
+  EXPECT_EQ(static_cast<int>(fs["fisheye_model"]), 0);
+  EXPECT_FALSE(static_cast<std::string>(fs["calibration_time"]).empty());
+  EXPECT_EQ(k.at<double>(0, 0), 535.9);
+  EXPECT_EQ(k.at<double>(1, 2), 235.6);
+  EXPECT_EQ(d.size(), cv::Size(1, 5));  // 5 x 1 like the sample
+  EXPECT_EQ(d.at<double>(4), 0.24);
+  const OpenCvCameraCalibration back = ReadOpenCvCalibrationFile(path);
+  EXPECT_EQ(back.intrinsics.params, c.intrinsics.params);
+  EXPECT_EQ(back.square_size, 0.025);
+
+  c.intrinsics = {KannalaBrandt{}, 6000, 4000, {1273.2, 1273.1, 3000.5, 2000.5, 0.02, -0.004, 0.001, -0.0002}};
+  WriteOpenCvCalibrationFile(c, path);
+  const CameraIntrinsics fisheye = ReadCameraIntrinsics(path);
+  EXPECT_EQ(CameraModelName(fisheye.model), "kannala_brandt");
+  EXPECT_EQ(fisheye.params, c.intrinsics.params);
+}
+
+TEST(CalibrationFileTest, ReadCameraIntrinsicsPicksTheCameraById) {
+  SCOPED_TRACE("seed " + std::to_string(testing::TestSeed()) + " (rerun with LIGHTCAP_TEST_SEED)");
+  std::mt19937_64 rng = testing::TestRng();
+  const MultiCameraCalibration calibration = RandomCalibration(rng);
+  const std::filesystem::path path = testing::ScratchDir() / "calibration.yaml";
+  WriteCalibrationFile(calibration, path);
+  EXPECT_EQ(ReadCameraIntrinsics(path, "cam1").params, calibration.cameras[1].intrinsics.params);
+  EXPECT_EQ(ErrorOf([&] { ReadCameraIntrinsics(path, "cam9"); }),
+            path.string() + ": cameras: no camera 'cam9' (ids: cam0, cam1, cam2)");
+  EXPECT_EQ(ErrorOf([&] { ReadCameraIntrinsics(path); }),
+            path.string() + ": cameras: the file holds 3 cameras; name one (ids: cam0, cam1, cam2)");
+  EXPECT_EQ(calibration.FindCamera("cam2")->role, CameraRole::kPrincipal);
+}
+
+TEST(CalibrationFileTest, AcceptsOpenCvDistortionVariants) {
+  // N x 1, 4 coefficients (k3 = 0), and 8 coefficients whose rational terms are zero.
+  const std::filesystem::path a =
+      WriteText("a.yaml", OneCameraText({}, {}, cv::Mat(cv::Matx<double, 5, 1>(0.1, 0.2, 0.3, 0.4, 0.5))));
+  EXPECT_EQ(ReadCalibrationFile(a).cameras[0].intrinsics.params[8], 0.5);
+  const std::filesystem::path b =
+      WriteText("b.yaml", OneCameraText({}, {}, cv::Mat(cv::Matx<double, 1, 4>(0.1, 0.2, 0.3, 0.4))));
+  EXPECT_EQ(ReadCalibrationFile(b).cameras[0].intrinsics.params[8], 0.0);
+  const std::filesystem::path c =
+      WriteText("c.yaml", OneCameraText({}, {}, cv::Mat(cv::Matx<double, 1, 8>(0.1, 0.2, 0.3, 0.4, 0.5, 0, 0, 0))));
+  EXPECT_EQ(ReadCalibrationFile(c).cameras[0].intrinsics.params.size(), 9u);
+}
+
+TEST(CalibrationFileTest, ErrorsNameFileAndNode) {
+  const auto error_of_text = [](const std::string& name, const std::string& text) {
+    const std::filesystem::path path = WriteText(name, text);
+    return ErrorOf([&] { ReadCalibrationFile(path); }).substr(path.parent_path().string().size() + 1);
+  };
+  EXPECT_EQ(error_of_text("k.yaml", OneCameraText({}, cv::Mat(cv::Matx31d(500, 500, 1)))),
+            "k.yaml: cameras[0].camera_matrix: expected a 3x3 matrix, got 3x1");
+  EXPECT_EQ(error_of_text("skew.yaml", OneCameraText({}, cv::Mat(cv::Matx33d(500, 2, 320, 0, 500, 240, 0, 0, 1)))),
+            "skew.yaml: cameras[0].camera_matrix: skew K[0][1] = 2 is not supported (lightcap models have none)");
+  EXPECT_EQ(error_of_text("nan.yaml", OneCameraText({}, cv::Mat(cv::Matx33d(NAN, 0, 320, 0, 500, 240, 0, 0, 1)))),
+            "nan.yaml: cameras[0].camera_matrix: has non-finite values");
+  EXPECT_EQ(error_of_text("fx.yaml", OneCameraText({}, cv::Mat(cv::Matx33d(-5, 0, 320, 0, 500, 240, 0, 0, 1)))),
+            "fx.yaml: cameras[0].camera_matrix: fx and fy must be > 0 px, got -5 and 500");
+  EXPECT_EQ(error_of_text("d.yaml", OneCameraText({}, {}, cv::Mat(cv::Matx<double, 1, 3>(0.1, 0.2, 0.3)))),
+            "d.yaml: cameras[0].distortion_coefficients: expected 5 coefficients (k1 k2 p1 p2 k3) for "
+            "pinhole_brown_conrady, got 3");
+  EXPECT_EQ(error_of_text("r.yaml",
+                          OneCameraText({}, {}, cv::Mat(cv::Matx<double, 1, 8>(0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0, 0)))),
+            "r.yaml: cameras[0].distortion_coefficients: coefficient 5 = 0.6 is not zero: OpenCV's "
+            "rational, thin-prism and tilt terms are not supported (lightcap uses k1 k2 p1 p2 k3)");
+  EXPECT_EQ(error_of_text("u.yaml", OneCameraText([](cv::FileStorage& fs) { fs << "rms_pix" << 0.3; })),
+            "u.yaml: cameras[0].rms_pix: unknown node 'rms_pix' (did you mean 'rms_px'? known: id, role, model, "
+            "image_width, image_height, camera_matrix, distortion_coefficients, T_world_cam, intrinsics_sigma, "
+            "pose_sigma, rms_px, num_observations)");
+  EXPECT_EQ(error_of_text("ps.yaml", OneCameraText([](cv::FileStorage& fs) {
+                            fs << "pose_sigma" << cv::Mat(cv::Matx13d(1, 2, 3));
+                          })),
+            "ps.yaml: cameras[0].pose_sigma: expected 6 values (rx ry rz rad, tx ty tz m), got 3");
+  EXPECT_EQ(error_of_text("w.yaml", OneCameraText([](cv::FileStorage& fs) {
+                            fs << "num_observations"
+                               << "many";
+                          })),
+            "w.yaml: cameras[0].num_observations: expected an integer");
+  std::string text = OneCameraText();
+  EXPECT_EQ(error_of_text("n.yaml", text.replace(text.find("num_cameras: 1"), 14, "num_cameras: 2")),
+            "n.yaml: num_cameras: says 2 but cameras holds 1");
+  text = OneCameraText();
+  EXPECT_EQ(error_of_text("f.yaml", text.replace(text.find("calibration/1"), 13, "calibration/9")),
+            "f.yaml: format: expected 'lightcap.calibration/1', got 'lightcap.calibration/9'");
+  EXPECT_EQ(error_of_text("m.yaml", OneCameraText({}, {}, {}, /*with_pose=*/false)),
+            "m.yaml: cameras[0].T_world_cam: missing required node");
+  EXPECT_EQ(error_of_text("plain.yaml", "format: lightcap.calibration/1\n")
+                .rfind("plain.yaml: not an OpenCV FileStorage file (YAML must begin with '%YAML:1.0'", 0),
+            0u);
+  EXPECT_EQ(ErrorOf([] { ReadCalibrationFile("/nonexistent/calibration.yaml"); }),
+            "/nonexistent/calibration.yaml: cannot open file: No such file or directory");
+  const std::filesystem::path other = WriteText("other.yaml", "%YAML:1.0\n---\nsomething: 1\n");
+  EXPECT_EQ(ErrorOf([&] { ReadCameraIntrinsics(other); }),
+            other.string() +
+                ": neither a lightcap calibration file (no 'format' node) nor an OpenCV camera file "
+                "(no 'camera_matrix' node)");
+}
+
+TEST(CalibrationFileTest, SyntaxErrorCarriesItsLine) {
+  const std::filesystem::path path =
+      WriteText("syntax.yaml", "%YAML:1.0\n---\nformat: \"lightcap.calibration/1\"\ncameras: [1, 2\nx: 3\n");
+  const std::string message = ErrorOf([&] { ReadCalibrationFile(path); });
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  EXPECT_EQ(message.rfind(path.string() + ":5: FileStorage syntax error: ", 0), 0u) << message;
+}
+
+TEST(CalibrationFileTest, WriterRefusesInvalidCalibrations) {
+  SCOPED_TRACE("seed " + std::to_string(testing::TestSeed()) + " (rerun with LIGHTCAP_TEST_SEED)");
+  std::mt19937_64 rng = testing::TestRng();
+  MultiCameraCalibration calibration = RandomCalibration(rng);
+  calibration.cameras[1].id = "cam0";
+  const std::filesystem::path path = testing::ScratchDir() / "calibration.yaml";
+  EXPECT_EQ(ErrorOf([&] { WriteCalibrationFile(calibration, path); }),
+            path.string() + ": cameras[1].id: duplicate camera id 'cam0' (also cameras[0]) (not written)");
+  calibration = RandomCalibration(rng);
+  calibration.cameras[0].intrinsics.params.pop_back();
+  EXPECT_EQ(
+      ErrorOf([&] { WriteCalibrationFile(calibration, path); }),
+      path.string() + ": cameras[0].params: expected 9 parameters (fx fy cx cy k1 k2 p1 p2 k3), got 8 (not written)");
+  calibration = RandomCalibration(rng);
+  calibration.cameras[0].T_world_cam.rotation.coeffs() *= 2.0;  // breaks the unit-quaternion invariant
+  EXPECT_EQ(ErrorOf([&] {
+              WriteCalibrationFile(calibration, path);
+            }).rfind(path.string() + ": cameras[0].T_world_cam: the rotation quaternion is not unit", 0),
+            0u);
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+}  // namespace
+}  // namespace lightcap
