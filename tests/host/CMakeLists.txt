@@ -1,0 +1,6 @@
+# Tests of host/, one binary per concept folder.
+foreach(area calib cli)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt")
+    add_subdirectory(${area})
+  endif()
+endforeach()

@@ -1,0 +1,135 @@
+// The lightcap CLI as a process: version, check (valid and bad studios), log dump; exit codes and one-line errors.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "common/wire/envelope.h"
+#include "common/wire/record_log.h"
+#include "proto/lightcap/v1/session.pb.h"
+#include "tests/testing/test_support.h"
+
+namespace lightcap {
+namespace {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+// Runs `lightcap ARGS` through the shell, capturing stdout and stderr separately.
+RunResult RunCli(const std::string& args) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path();
+  const std::string err_file = (dir / ("lightcap-cli-stderr-" + std::to_string(::getpid()))).string();
+  const std::string command = std::string(LIGHTCAP_CLI_PATH) + " " + args + " 2>" + err_file;
+  RunResult result;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream err(err_file);
+  result.err.assign(std::istreambuf_iterator<char>(err), std::istreambuf_iterator<char>());
+  std::filesystem::remove(err_file);
+  return result;
+}
+
+int CountLines(const std::string& text) {
+  int lines = 0;
+  for (char c : text) lines += c == '\n' ? 1 : 0;
+  return lines;
+}
+
+TEST(Cli, VersionPrintsTheProjectVersion) {
+  const RunResult r = RunCli("version");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_EQ(r.out, std::string("lightcap ") + LIGHTCAP_VERSION + "\n");
+}
+
+TEST(Cli, UnknownCommandIsOneLineAndExitTwo) {
+  const RunResult r = RunCli("calibrat");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "lightcap: unknown command 'calibrat' (lightcap --help lists the commands)\n");
+}
+
+TEST(Cli, CheckAcceptsTheExampleAndWritesACalibrationOpenCvReads) {
+  const std::filesystem::path out = testing::ScratchDir() / "calibration.yaml";
+  const std::string studio = (testing::SourceDir() / "docs/examples/studio.yaml").string();
+  const RunResult r = RunCli("check " + studio + " --calibration-out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("studio 'stage-a' (lightcap.studio/1) is valid"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("camera w5 (witness, pinhole_brown_conrady 1920x1080): intrinsics to calibrate"),
+            std::string::npos)
+      << r.out;
+  // Plain OpenCV reads what the CLI wrote: w0's K as in the studio file.
+  cv::FileStorage fs(out.string(), cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened());
+  cv::Mat k;
+  fs["cameras"][0]["camera_matrix"] >> k;
+  EXPECT_EQ(static_cast<std::string>(fs["cameras"][0]["id"]), "w0");
+  EXPECT_EQ(k.at<double>(0, 0), 1402.5);
+  EXPECT_EQ(k.at<double>(1, 2), 538.7);
+}
+
+TEST(Cli, CheckOfABadStudioIsOneLineNamingFileLineAndField) {
+  const std::filesystem::path bad = testing::ScratchDir() / "bad.yaml";
+  std::ofstream(bad) << "format: lightcap.studio/1\n"
+                        "name: x\n"
+                        "cameras:\n"
+                        "  - id: w0\n"
+                        "    role: witness\n"
+                        "    intrinsics:\n"
+                        "      model: fishy\n"
+                        "      image_width: 640\n"
+                        "      image_height: 480\n"
+                        "pattern: {kind: chessboard, rows: 6, cols: 9, spacing_m: 0.025}\n";
+  const RunResult r = RunCli("check " + bad.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(CountLines(r.err), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("lightcap: " + bad.string() + ":7: cameras[0].intrinsics.model: unknown camera model 'fishy'",
+                        0),
+            0u)
+      << r.err;
+}
+
+TEST(Cli, CheckOfAMissingFileNamesIt) {
+  const RunResult r = RunCli("check /nonexistent/studio.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(CountLines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent/studio.yaml"), std::string::npos) << r.err;
+}
+
+TEST(Cli, LogDumpPrintsRecordsAndASummaryAndFlagsATornTail) {
+  const std::filesystem::path log = testing::ScratchDir() / "features.lclog";
+  {
+    wire::RecordWriter writer;
+    std::string why;
+    ASSERT_TRUE(writer.Open(log, {}, &why)) << why;
+    for (int i = 1; i <= 3; ++i) {
+      v1::SessionRecord record;
+      record.set_host_timestamp_ns(1000 + i);
+      v1::Envelope* e = record.mutable_envelope();
+      wire::FillHeader("w0", 7, static_cast<uint64_t>(i), 2000 + i, e->mutable_header());
+      e->mutable_features()->add_markers()->set_color_class("red");
+      ASSERT_TRUE(writer.Append(record.SerializeAsString(), &why)) << why;
+    }
+  }
+  RunResult r = RunCli("log dump " + log.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("w0 #3 t=2003 features markers=1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("3 records, 0 corrupt, torn tail 0 bytes"), std::string::npos) << r.out;
+  std::filesystem::resize_file(log, std::filesystem::file_size(log) - 3);
+  r = RunCli("log dump " + log.string());
+  EXPECT_NE(r.out.find("2 records, 0 corrupt, torn tail"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace lightcap
