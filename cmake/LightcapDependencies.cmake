@@ -30,10 +30,7 @@ endmacro()
 lightcap_find(Eigen3 DEBIAN libeigen3-dev 3.3 NO_MODULE)
 lightcap_find(Protobuf DEBIAN "libprotobuf-dev protobuf-compiler")
 lightcap_find(yaml-cpp DEBIAN libyaml-cpp-dev)
-if(NOT TARGET opencv_core)
-  # Cross builds without an arm64 OpenCVConfig.cmake get imported targets from the toolchain file.
-  lightcap_find(OpenCV DEBIAN libopencv-dev COMPONENTS core imgproc calib3d)
-endif()
+lightcap_find(OpenCV DEBIAN libopencv-dev COMPONENTS core imgproc imgcodecs features2d calib3d)
 
 if(LIGHTCAP_BUILD_EDGE OR LIGHTCAP_BUILD_HOST)
   lightcap_find(cppzmq DEBIAN "cppzmq-dev libzmq3-dev")

@@ -12,6 +12,9 @@ function(lightcap_target_defaults target)
   target_compile_definitions(${target} PRIVATE LIGHTCAP_VERSION="${PROJECT_VERSION}")
   set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-parameter)
+  # No fused multiply-add contraction: aarch64 (which has FMA) then computes bit for bit what x86-64 does, so the
+  # edge's results, the simulator's byte-identical output and the exact-arithmetic tests agree across machines.
+  target_compile_options(${target} PRIVATE -ffp-contract=off)
   if(LIGHTCAP_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -6,8 +6,10 @@ set(camera_sources camera/camera_model.cc camera/kannala_brandt.cc camera/pinhol
 set(studio_sources studio/studio.cc studio/studio_yaml.cc)
 set(io_sources io/text_file.cc io/yaml_reader.cc io/calibration_file.cc)
 set(wire_sources wire/envelope.cc wire/record_log.cc)
+set(session_sources session/yaml_fields.cc session/session_folder.cc session/session_log.cc session/probe_files.cc session/truth.cc)
 
 lightcap_add_library(common
   SOURCES ${base_sources} ${geometry_sources} ${camera_sources} ${studio_sources} ${io_sources} ${wire_sources}
-  PUBLIC_DEPS lightcap::proto Eigen3::Eigen opencv_core
+          ${session_sources}
+  PUBLIC_DEPS lightcap::proto Eigen3::Eigen opencv_core opencv_imgproc opencv_features2d opencv_calib3d
   PRIVATE_DEPS yaml-cpp)

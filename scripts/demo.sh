@@ -1,16 +1,23 @@
 #!/usr/bin/env bash
 # The README's main command: installs what is missing, builds, and runs lightcap's main job.
 #
-# Today (foundation) that is: validate the example studio description, convert its cameras into an OpenCV
-# calibration file, and probe libcamera through the edge daemon. As the pipeline lands this becomes
-# `lightcap demo`: a simulated studio with real edge processes, end to end to lights.json.
+# Today that is: simulate the default studio (sim/scenarios/default.yaml: 6 witness cameras, a principal camera,
+# 3 spot lamps, 30 probe positions) into a session folder with ground truth, check the studio description the
+# host sees, summarise the recorded feature log, and probe libcamera through the edge daemon. As calibration,
+# registration and light estimation land, this becomes `lightcap demo`: real edge processes streaming over
+# tcp://127.0.0.1, then calibrate → register → estimate → export, printing the lights against the truth.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh >/dev/null
 out="${1:-out/demo}"
 mkdir -p "$out"
-echo "== lightcap $(build/bin/lightcap version | cut -d' ' -f2): example studio"
-build/bin/lightcap check docs/examples/studio.yaml --calibration-out "$out/calibration.yaml"
+lightcap=build/bin/lightcap
+echo "== $($lightcap version): simulated studio (features level) → $out/session"
+$lightcap simulate sim/scenarios/default.yaml --out "$out/session" --force
+echo "== the studio description the host starts from"
+$lightcap check "$out/session/studio.yaml"
+echo "== the recorded feature log"
+$lightcap log dump "$out/session/log/features.lclog" --limit 5
 echo "== edge unit: libcamera"
 build/bin/lightcap-edge --list-cameras 2>/dev/null
-echo "== outputs in $out/"
+echo "== outputs: $out/session (truth in $out/session/truth/truth.yaml)"

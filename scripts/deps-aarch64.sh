@@ -1,71 +1,90 @@
 #!/usr/bin/env bash
-# Installs what the aarch64 cross build of the edge needs on Debian 12 (x86-64): the cross compiler, qemu-user, the
-# host-side tools/headers, and the arm64 libraries side by side with the amd64 ones (Debian multiarch).
-# Idempotent: does nothing (no apt-get at all) when every package is already installed.
-# Usage: scripts/deps-aarch64.sh        (as root, or with sudo available)
-#
-# Never installed as :arm64, because apt would have to remove the amd64 package of the same name (not Multi-Arch:
-# same): libopencv-dev, libopencv-{calib3d,features2d,highgui,imgcodecs,videoio}-dev, libyaml-cpp-dev, libceres-dev,
-# protobuf-compiler. Their arm64 runtime libraries are installed instead; headers come from the amd64 -dev packages
-# (identical on both architectures) and toolchains/aarch64-linux-gnu/ supplies the CMake package files.
-# Every apt-get install uses --no-remove: apt fails (and says why) rather than remove anything.
+# Installs what the aarch64 cross build of the edge needs on Debian 12 x86-64 (root, or sudo available):
+#   1. host packages: the cross compiler (crossbuild-essential-arm64), qemu-user, mmdebstrap, cmake, ninja, protoc;
+#   2. an arm64 Debian 12 sysroot with the edge's -dev packages, made by mmdebstrap (no maintainer scripts run),
+#      in $LIGHTCAP_AARCH64_SYSROOT (default /opt/lightcap/sysroot-aarch64-bookworm).
+# Idempotent: does nothing (no apt-get, no download) when the packages are installed and the sysroot's stamp matches
+# the package list below. The host's own packages are never replaced: no dpkg --add-architecture, every apt-get
+# install with --no-remove. Why a sysroot and not multiarch (:arm64 packages next to the amd64 ones): docs/building.md.
+# Environment: LIGHTCAP_AARCH64_SYSROOT (where), LIGHTCAP_DEBIAN_MIRROR (default http://deb.debian.org).
 set -euo pipefail
 
-# Host (amd64) side: compiler driver, build tools, protoc (must be the host's), arch-independent or header-only bits.
-host_packages=(
-  crossbuild-essential-arm64 qemu-user cmake ninja-build pkgconf protobuf-compiler libeigen3-dev
-  libyaml-cpp-dev
-  libopencv-core-dev libopencv-imgproc-dev libopencv-calib3d-dev libopencv-features2d-dev
-  libopencv-imgcodecs-dev libopencv-videoio-dev
+sysroot=${LIGHTCAP_AARCH64_SYSROOT:-/opt/lightcap/sysroot-aarch64-bookworm}
+mirror=${LIGHTCAP_DEBIAN_MIRROR:-http://deb.debian.org}
+host_packages=(crossbuild-essential-arm64 qemu-user mmdebstrap cmake ninja-build pkgconf protobuf-compiler)
+# What the edge build (common + proto + edge + tests) links against, for arm64. protoc stays the host's.
+sysroot_packages=(
+  libc6-dev libstdc++-12-dev libeigen3-dev libprotobuf-dev libyaml-cpp-dev libopencv-dev
+  libzmq3-dev cppzmq-dev libcamera-dev libgtest-dev libgmock-dev
 )
-# arm64 side: -dev packages that are Multi-Arch: same, and runtime libraries where the -dev package is not.
-arm64_packages=(
-  pkgconf libc6-dev
-  libzmq3-dev cppzmq-dev libprotobuf-dev libcamera-dev libgtest-dev libgmock-dev libyaml-cpp0.7
-  libopencv-core-dev libopencv-imgproc-dev libopencv-flann-dev libopencv-ml-dev libopencv-video-dev
-  libopencv-photo-dev libopencv-dnn-dev
-  libopencv-calib3d406 libopencv-features2d406 libopencv-imgcodecs406 libopencv-videoio406
-)
+suites=(bookworm bookworm-updates bookworm-security)
+stamp_text="lightcap aarch64 sysroot v1: ${suites[*]}: ${sysroot_packages[*]}"
 
-installed() { [[ "$(dpkg-query -W -f='${Status}' "$1" 2>/dev/null || true)" == "install ok installed" ]]; }
+host_arch=$(dpkg --print-architecture)
+installed() {  # qualified names only: a bare Multi-Arch: same name may answer for another architecture
+  local q
+  for q in "$1:$host_arch" "$1:all"; do
+    [[ "$(dpkg-query -W -f='${Status}' "$q" 2>/dev/null || true)" == "install ok installed" ]] && return 0
+  done
+  return 1
+}
+missing=()
+for p in "${host_packages[@]}"; do installed "$p" || missing+=("$p"); done
+sysroot_ok=0
+[[ -f "$sysroot/.lightcap-sysroot" && "$(cat "$sysroot/.lightcap-sysroot")" == "$stamp_text" ]] && sysroot_ok=1
 
-missing_host=() missing_arm64=()
-for p in "${host_packages[@]}"; do installed "$p" || missing_host+=("$p"); done
-have_arch=0
-dpkg --print-foreign-architectures | grep -qx arm64 && have_arch=1
-for p in "${arm64_packages[@]}"; do installed "$p:arm64" || missing_arm64+=("$p:arm64"); done
-
-if ((${#missing_host[@]} == 0 && ${#missing_arm64[@]} == 0 && have_arch)); then
-  echo "deps-aarch64: all $((${#host_packages[@]} + ${#arm64_packages[@]})) packages present (host + arm64)"
+if ((${#missing[@]} == 0 && sysroot_ok)); then
+  echo "deps-aarch64: ${#host_packages[@]} host packages present; sysroot $sysroot up to date"
   exit 0
 fi
 
 SUDO=
 [[ $(id -u) -eq 0 ]] || SUDO=sudo
 export DEBIAN_FRONTEND=noninteractive
-apt_opts=(-y -q -o Dpkg::Options::=--force-confold -o Dpkg::Options::=--force-confdef -o Dpkg::Use-Pty=0)
 start=$SECONDS
 
-if ((${#missing_host[@]})); then
-  echo "deps-aarch64: installing ${#missing_host[@]} host packages: ${missing_host[*]}"
+if ((${#missing[@]})); then
+  echo "deps-aarch64: installing ${#missing[@]} host packages: ${missing[*]}"
   $SUDO apt-get update -qq
-  $SUDO apt-get install "${apt_opts[@]}" --no-remove --no-install-recommends "${missing_host[@]}" >/dev/null
+  $SUDO apt-get install -y -q -o Dpkg::Options::=--force-confold -o Dpkg::Options::=--force-confdef \
+    --no-remove --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
-if ((!have_arch)); then
-  echo "deps-aarch64: dpkg --add-architecture arm64"
-  $SUDO dpkg --add-architecture arm64
-fi
-
-if ((${#missing_arm64[@]})); then
-  $SUDO apt-get update -qq
-  # arm64 and amd64 copies of a Multi-Arch: same library must have the same version: bring amd64 up to date first.
-  n=$(apt-get -s upgrade 2>/dev/null | grep -c '^Inst ' || true)
-  if ((n > 0)); then
-    echo "deps-aarch64: apt-get upgrade ($n amd64 packages; arm64 copies must match their versions)"
-    $SUDO apt-get upgrade "${apt_opts[@]}" --no-remove >/dev/null
+if ((!sysroot_ok)); then
+  echo "deps-aarch64: making the arm64 sysroot $sysroot with mmdebstrap (${#sysroot_packages[@]} packages + deps)"
+  new="$sysroot.new"
+  $SUDO rm -rf "$new"
+  $SUDO mkdir -p "$(dirname "$sysroot")"
+  includes=$(IFS=,; echo "${sysroot_packages[*]}")
+  $SUDO mmdebstrap --quiet --mode=root --arch=arm64 --variant=extract --format=directory --include="$includes" \
+    bookworm "$new" \
+    "deb $mirror/debian bookworm main" \
+    "deb $mirror/debian bookworm-updates main" \
+    "deb $mirror/debian-security bookworm-security main"
+  # The extract variant unpacks without running maintainer scripts. Fix what that leaves:
+  # 1. absolute symlinks (libz.so -> /lib/...) would point into the host: make them relative inside the sysroot;
+  $SUDO find "$new" -path "$new/dev" -prune -o -type l -lname '/*' -print0 |
+    while IFS= read -r -d '' link; do
+      $SUDO ln -sfnr "$new$(readlink "$link")" "$link"
+    done
+  # 2. update-alternatives never ran: create the library alternatives (libblas.so.3, liblapack.so.3, ...) that the
+  #    runtime packages register from their private folders.
+  for d in blas lapack openblas-pthread atlas; do
+    for f in "$new"/usr/lib/aarch64-linux-gnu/"$d"/lib*.so.[0-9]; do
+      [[ -e "$f" ]] || continue
+      target="$new/usr/lib/aarch64-linux-gnu/$(basename "$f")"
+      [[ -e "$target" ]] || $SUDO ln -sfnr "$f" "$target"
+    done
+  done
+  # Cached packages are not needed (mmdebstrap removes them by default; make sure).
+  $SUDO rm -rf "$new/var/cache/apt/archives/"*.deb
+  echo "$stamp_text" | $SUDO tee "$new/.lightcap-sysroot" >/dev/null
+  if [[ -e "$sysroot" ]]; then
+    $SUDO rm -rf "$sysroot.old"
+    $SUDO mv "$sysroot" "$sysroot.old"
   fi
-  echo "deps-aarch64: installing ${#missing_arm64[@]} arm64 packages: ${missing_arm64[*]}"
-  $SUDO apt-get install "${apt_opts[@]}" --no-remove --no-install-recommends "${missing_arm64[@]}" >/dev/null
+  $SUDO mv "$new" "$sysroot"
+  $SUDO rm -rf "$sysroot.old"
+  echo "deps-aarch64: sysroot ready ($(du -sh "$sysroot" | cut -f1))"
 fi
 echo "deps-aarch64: done in $((SECONDS - start)) s"

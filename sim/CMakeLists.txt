@@ -1,5 +1,8 @@
 # lightcap::sim: the studio simulator (scenario → features/images + ground truth). Depends on common/ only.
-set(sim_sources)
-if(sim_sources)
-  lightcap_add_library(sim SOURCES ${sim_sources} PUBLIC_DEPS lightcap::common opencv_imgproc)
-endif()
+set(sim_render_sources render/random.cc render/pixel_ray_map.cc render/witness_renderer.cc render/yuv.cc
+    render/probe_renderer.cc render/hdr_io.cc render/bracket.cc)
+set(sim_sources streams.cc scenario_yaml.cc observation.cc studio_generator.cc features.cc image_output.cc
+    session_writer.cc)
+lightcap_add_library(sim SOURCES ${sim_sources} ${sim_render_sources}
+  PUBLIC_DEPS lightcap::common opencv_imgproc opencv_imgcodecs
+  PRIVATE_DEPS yaml-cpp)

@@ -14,5 +14,6 @@ using CommandAction = std::function<int()>;
 void RegisterVersionCommand(CLI::App& app, CommandAction* action);
 void RegisterCheckCommand(CLI::App& app, CommandAction* action);
 void RegisterLogCommand(CLI::App& app, CommandAction* action);
+void RegisterSimulateCommand(CLI::App& app, CommandAction* action);
 
 }  // namespace lightcap::cli

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   lightcap::cli::RegisterVersionCommand(app, &action);
   lightcap::cli::RegisterCheckCommand(app, &action);
   lightcap::cli::RegisterLogCommand(app, &action);
+  lightcap::cli::RegisterSimulateCommand(app, &action);
   bool known = argc < 2 || argv[1][0] == '-';
   for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->get_name() == argv[1];
   if (!known) {
