@@ -6,6 +6,8 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -50,7 +52,9 @@ class NoiseFreeSession : public ::testing::Test {
   static void SetUpTestSuite() {
     Scenario s = LoadScenario(testing::DefaultScenarioPath());
     testing::SwitchOffNoise(&s);
-    dir_ = new std::filesystem::path(std::filesystem::temp_directory_path() / "lightcap-test-sim-noise-free");
+    // One folder per process: ctest runs every test of this suite as its own process, in parallel.
+    dir_ = new std::filesystem::path(std::filesystem::temp_directory_path() /
+                                     ("lightcap-test-sim-noise-free-" + std::to_string(::getpid())));
     SimulationOptions options;
     options.replace_existing = true;
     WriteSession(s, options, *dir_);
