@@ -12,6 +12,9 @@ t0=$SECONDS
 step "dependencies (scripts/deps-aarch64.sh)"
 scripts/deps-aarch64.sh
 
+# Paths under the checkout hash relative in ccache, so a fresh clone elsewhere (CI) reuses the cache.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
+
 step "configure (cmake --preset aarch64)"
 cmake --preset aarch64 >/dev/null
 command -v ccache >/dev/null && echo "aarch64: ccache: $(command -v ccache)"

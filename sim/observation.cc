@@ -25,7 +25,7 @@ std::optional<std::vector<Eigen::Vector2d>> ObservePattern(const CameraIntrinsic
                                                            const CalibrationPattern& pattern,
                                                            const Rigid3d& T_world_pattern, double max_view_angle_rad) {
   const Rigid3d T_cam_world = T_world_cam.Inverse();
-  const Eigen::Vector3d normal_world = T_world_pattern.rotation * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d normal_world = T_world_pattern.rotation * CalibrationPattern::PrintedFaceNormal();
   const double cos_max = std::cos(max_view_angle_rad);
   const double feature_m =
       pattern.kind == PatternKind::kAsymmetricCircles ? pattern.circle_diameter_m : pattern.spacing_m;

@@ -8,6 +8,7 @@
 #include "common/base/error.h"
 #include "common/io/text_file.h"
 #include "common/io/yaml_reader.h"
+#include "common/studio/studio_yaml_nodes.h"
 #include "common/session/session_folder.h"
 #include "common/session/yaml_fields.h"
 #include "common/studio/studio_yaml.h"
@@ -18,7 +19,6 @@ namespace {
 
 using session::ReadInt64;
 using session::ReadIntrinsics;
-using session::ReadPose;
 using session::ReadUint64;
 using session::ReadVector2;
 using session::ReadVector3;
@@ -148,7 +148,7 @@ CalibrationPlan ParseCalibration(const YamlNode& node) {
   CalibrationPlan plan;
   if (const std::optional<YamlNode> v = node.Optional("view_interval_s")) plan.view_interval_s = v->AsPositiveDouble();
   if (const std::optional<YamlNode> views = node.Optional("views")) {
-    for (const YamlNode& v : views->Elements()) plan.views.push_back(ReadPose(v));
+    for (const YamlNode& v : views->Elements()) plan.views.push_back(ParsePoseNode(v));
   }
   if (const std::optional<YamlNode> g = node.Optional("generate")) plan.generate = ParseViewGenerator(*g);
   if (const std::optional<YamlNode> f = node.Optional("floor_view_index")) {
@@ -194,7 +194,7 @@ ProbingPlan ParseProbing(const YamlNode& node) {
   if (const std::optional<YamlNode> s = node.Optional("stream_transit")) plan.stream_transit = s->AsBool();
   if (const std::optional<YamlNode> p = node.Optional("path")) plan.path = ParseProbePath(*p);
   if (const std::optional<YamlNode> poses = node.Optional("poses")) {
-    for (const YamlNode& p : poses->Elements()) plan.poses.push_back(ReadPose(p));
+    for (const YamlNode& p : poses->Elements()) plan.poses.push_back(ParsePoseNode(p));
   }
   if (const std::optional<YamlNode> m = node.Optional("min_witnesses")) plan.min_witnesses = m->AsIntInRange(0, 10000);
   return plan;

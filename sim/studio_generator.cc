@@ -114,10 +114,11 @@ Rigid3d DrawView(const Scenario& s, const ViewGenerator& g, const std::vector<co
     normal = Eigen::AngleAxisd(UniformIn(rng, 0.0, g.max_tilt_rad), tilt_axis) * normal;
     const Eigen::Vector3d x =
         Eigen::AngleAxisd(UniformIn(rng, 0.0, 2.0 * std::numbers::pi), normal) * normal.unitOrthogonal();
+    // The printed face (−z of the pattern frame, CalibrationPattern::PrintedFaceNormal) turns to the camera.
     Eigen::Matrix3d R;
     R.col(0) = x;
-    R.col(1) = normal.cross(x);
-    R.col(2) = normal;
+    R.col(2) = -normal;
+    R.col(1) = R.col(2).cross(x);
     const Eigen::Quaterniond q(R);
     const Rigid3d candidate(q, centre - q * centre_pattern);
     bool above_floor = true;
@@ -159,7 +160,7 @@ std::vector<Rigid3d> MakeViews(const Scenario& s, const std::vector<session::Tru
       views.push_back(DrawView(s, g, pattern_cameras, target, centre_pattern, rng, index, warnings));
     }
   }
-  views.insert(views.begin() + s.calibration.floor_view_index, Rigid3d::Identity());
+  views.insert(views.begin() + s.calibration.floor_view_index, CalibrationPattern::FloorViewPose());
   return views;
 }
 

@@ -1,5 +1,5 @@
 # Tests: unit tests mirror the source folders; e2e/ runs simulated studios; fuzz/ holds fuzz targets.
-lightcap_add_library(testing SOURCES testing/test_support.cc PUBLIC_DEPS GTest::gtest)
+lightcap_add_library(testing SOURCES testing/test_support.cc PUBLIC_DEPS lightcap::common GTest::gtest)
 target_compile_definitions(lightcap_testing PRIVATE LIGHTCAP_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
 add_subdirectory(common)
 if(LIGHTCAP_BUILD_EDGE AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/edge/CMakeLists.txt")

@@ -13,26 +13,18 @@
 #include "sim/render/probe_renderer.h"
 #include "sim/render/witness_renderer.h"
 #include "sim/render/yuv.h"
+#include "tests/sim/render/render_test_scenes.h"
 
 namespace lightcap::sim {
 namespace {
 
-CameraIntrinsics Witness() {
-  return CameraIntrinsics{PinholeBrownConrady{}, 1920, 1080,
-                          {1402.5, 1401.8, 961.2, 538.7, -0.081, 0.021, 0.0002, -0.0001, 0.0}};
-}
-CameraIntrinsics Probe() {
-  return CameraIntrinsics{KannalaBrandt{}, 6000, 4000, {1273.2, 1273.2, 3000.0, 2000.0, 0.021, -0.0048, 0.0011, -0.00021}};
-}
+using testing::AcirclesPattern;
+using testing::FullProbe;
+using testing::MildWitness;
 
 // The issue's witness scene: the full 11 × 4 circle grid (30 mm circles) tilted at 1.3 m, six 40 mm markers.
 WitnessSceneView WitnessScene() {
-  CalibrationPattern p;
-  p.kind = PatternKind::kAsymmetricCircles;
-  p.rows = 11;
-  p.cols = 4;
-  p.spacing_m = 0.04;
-  p.circle_diameter_m = 0.03;
+  const CalibrationPattern p = AcirclesPattern();
   WitnessSceneView scene;
   scene.pattern = PatternView{p, Rigid3d::FromAngleAxisTranslation(Eigen::Vector3d(0.35, 0.2, 0.1), Eigen::Vector3d(-0.15, -0.2, 1.3))};
   const Eigen::Vector3d colours[3] = {{0.8, 0.05, 0.04}, {0.05, 0.6, 0.08}, {0.04, 0.1, 0.75}};
@@ -82,7 +74,7 @@ void BM_Baseline_SetTo_1080p_8UC3(benchmark::State& state) {
 BENCHMARK(BM_Baseline_SetTo_1080p_8UC3)->Unit(benchmark::kMillisecond);
 
 void BM_WitnessFrame_1080p_Grid44_6Markers(benchmark::State& state) {
-  const PixelRayMap map = PixelRayMap::Build(Witness());
+  const PixelRayMap map = PixelRayMap::Build(MildWitness());
   const WitnessSceneView scene = WitnessScene();
   const SensorNoise noise{state.range(0) ? 1.5 : 0.0, 0.0};
   uint64_t seed = 0;
@@ -96,14 +88,14 @@ BENCHMARK(BM_WitnessFrame_1080p_Grid44_6Markers)->Arg(0)->Arg(1)->ArgName("noise
 // One-time cost per camera: the PixelRayMap (2.1 M exact Unprojects).
 void BM_PixelRayMap_Build_1080p(benchmark::State& state) {
   for (auto _ : state) {
-    PixelRayMap map = PixelRayMap::Build(Witness());
+    PixelRayMap map = PixelRayMap::Build(MildWitness());
     benchmark::DoNotOptimize(&map);
   }
 }
 BENCHMARK(BM_PixelRayMap_Build_1080p)->Unit(benchmark::kMillisecond);
 
 void BM_BgrToNv12_1080p(benchmark::State& state) {
-  const cv::Mat frame = RenderWitnessFrame(Witness(), Rigid3d::Identity(), WitnessScene(), SensorNoise{}, 0);
+  const cv::Mat frame = RenderWitnessFrame(MildWitness(), Rigid3d::Identity(), WitnessScene(), SensorNoise{}, 0);
   for (auto _ : state) {
     std::vector<uint8_t> nv12 = BgrToNv12(frame);
     benchmark::DoNotOptimize(nv12.data());
@@ -132,7 +124,7 @@ void BM_Baseline_AllocMemset_24MP_32FC3(benchmark::State& state) {
 BENCHMARK(BM_Baseline_AllocMemset_24MP_32FC3)->Unit(benchmark::kMillisecond);
 
 void BM_ProbeHdr_24MP_4Lamps(benchmark::State& state) {
-  const CameraIntrinsics probe = Probe();
+  const CameraIntrinsics probe = FullProbe();
   const std::vector<LampEmitter> lamps = Lamps();
   const ProbeEnvironment env = DimEnvironment();
   const SensorNoise noise{state.range(0) ? 1e-6 : 0.0, 0.0};
@@ -146,7 +138,7 @@ BENCHMARK(BM_ProbeHdr_24MP_4Lamps)->Arg(0)->Arg(1)->ArgName("noise")->Unit(bench
 
 // The same into a reused 288 MB image (the session writer renders probe after probe).
 void BM_ProbeHdr_24MP_4Lamps_Reused(benchmark::State& state) {
-  const CameraIntrinsics probe = Probe();
+  const CameraIntrinsics probe = FullProbe();
   const std::vector<LampEmitter> lamps = Lamps();
   const ProbeEnvironment env = DimEnvironment();
   const SensorNoise noise{state.range(0) ? 1e-6 : 0.0, 0.0};
@@ -162,7 +154,7 @@ BENCHMARK(BM_ProbeHdr_24MP_4Lamps_Reused)->Arg(0)->Arg(1)->ArgName("noise")->Uni
 void BM_ProbeFromPanorama_24MP(benchmark::State& state) {
   cv::Mat pano(512, 1024, CV_32FC3);
   cv::randu(pano, 0.0, 1.0);
-  const CameraIntrinsics probe = Probe();
+  const CameraIntrinsics probe = FullProbe();
   for (auto _ : state) {
     cv::Mat image = RenderProbeFromPanorama(probe, Rigid3d::Identity(), pano);
     benchmark::DoNotOptimize(image.data);
@@ -171,7 +163,7 @@ void BM_ProbeFromPanorama_24MP(benchmark::State& state) {
 BENCHMARK(BM_ProbeFromPanorama_24MP)->Unit(benchmark::kMillisecond);
 
 void BM_ExposeBracket_24MP_8bit(benchmark::State& state) {
-  const cv::Mat radiance = RenderProbeHdr(Probe(), Rigid3d::Identity(), Lamps(), DimEnvironment(), SensorNoise{}, 0);
+  const cv::Mat radiance = RenderProbeHdr(FullProbe(), Rigid3d::Identity(), Lamps(), DimEnvironment(), SensorNoise{}, 0);
   CameraResponse response;
   response.gain = 1e4;
   for (auto _ : state) {

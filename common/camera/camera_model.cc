@@ -70,8 +70,7 @@ UnprojectStatus Unproject(const CameraIntrinsics& camera, const Eigen::Vector2d&
       [&](const auto& m) -> UnprojectStatus {
         using Model = std::decay_t<decltype(m)>;
         if (static_cast<int>(camera.params.size()) != Model::kNumParams) {
-          bearing->setConstant(std::numeric_limits<double>::quiet_NaN());
-          return UnprojectStatus{UnprojectCode::kInvalidArgument, 0, std::numeric_limits<double>::quiet_NaN()};
+          return NoBearing(UnprojectCode::kInvalidArgument, bearing->data());
         }
         return Model::Unproject(camera.params.data(), uv.data(), bearing->data(), options);
       },

@@ -14,8 +14,6 @@ namespace {
 // Grid of MaxValidTheta over θ in (0, π]: 0.35° per step.
 constexpr int kFoldScanSteps = 512;
 
-void SetNaN(double* bearing) { bearing[0] = bearing[1] = bearing[2] = std::numeric_limits<double>::quiet_NaN(); }
-
 }  // namespace
 
 double KannalaBrandt::MaxValidTheta(const double* params) {
@@ -23,15 +21,20 @@ double KannalaBrandt::MaxValidTheta(const double* params) {
                                            std::numbers::pi, kFoldScanSteps);
 }
 
+double KannalaBrandt::UnprojectThetaLimit(const double* params) {
+  // Project also refuses the last 1e-4 rad around the backward axis (its Taylor branch); stay inside it too.
+  return std::min(MaxValidTheta(params), std::numbers::pi - std::atan(std::sqrt(kTaylorRatioSquared)));
+}
+
 UnprojectStatus KannalaBrandt::Unproject(const double* params, const double* uv, double* bearing,
                                          const UnprojectOptions& options) {
+  return Unproject(params, uv, bearing, options, UnprojectThetaLimit(params));
+}
+
+UnprojectStatus KannalaBrandt::Unproject(const double* params, const double* uv, double* bearing,
+                                         const UnprojectOptions& options, double theta_max) {
+  if (!options.Check(nullptr)) return NoBearing(UnprojectCode::kInvalidArgument, bearing);
   UnprojectStatus status;
-  if (!options.Check(nullptr)) {
-    status.code = UnprojectCode::kInvalidArgument;
-    status.residual_px = std::numeric_limits<double>::quiet_NaN();
-    SetNaN(bearing);
-    return status;
-  }
   const double mx = (uv[0] - params[2]) / params[0];
   const double my = (uv[1] - params[3]) / params[1];
   const double thetad = std::hypot(mx, my);
@@ -42,15 +45,7 @@ UnprojectStatus KannalaBrandt::Unproject(const double* params, const double* uv,
     status.code = UnprojectCode::kConverged;
     return status;
   }
-  // Project also refuses the last 1e-4 rad around the backward axis (its Taylor branch); stay inside it too.
-  const double theta_max =
-      std::min(MaxValidTheta(params), std::numbers::pi - std::atan(std::sqrt(kTaylorRatioSquared)));
-  if (!(thetad < ThetaD(params, theta_max))) {
-    status.code = UnprojectCode::kOutsideDomain;
-    status.residual_px = std::numeric_limits<double>::quiet_NaN();
-    SetNaN(bearing);
-    return status;
-  }
+  if (!(thetad < ThetaD(params, theta_max))) return NoBearing(UnprojectCode::kOutsideDomain, bearing);
   // Pixels per unit of θd error along the ray's direction in the image.
   const double px_per_thetad = std::hypot(params[0] * mx, params[1] * my) / thetad;
 

@@ -96,6 +96,13 @@ struct KannalaBrandt {
   // kNotConverged (bearing = best iterate) only if options.max_iterations is too small.
   static UnprojectStatus Unproject(const double* params, const double* uv, double* bearing,
                                    const UnprojectOptions& options = {});
+  // The same with the search limit given: theta_max = UnprojectThetaLimit(params), computed once by callers that
+  // unproject many pixels of one camera (it costs ~600 polynomial evaluations).
+  static UnprojectStatus Unproject(const double* params, const double* uv, double* bearing,
+                                   const UnprojectOptions& options, double theta_max);
+  // The largest field angle Unproject searches (radians): MaxValidTheta, and not the last 1e-4 rad before π that
+  // Project refuses.
+  static double UnprojectThetaLimit(const double* params);
 
   // The first θ in (0, π] (radians) where dθd/dθ reaches 0 (the fold), or π when the slope stays positive:
   // the model's largest valid field angle. Costs ~600 polynomial evaluations.

@@ -42,19 +42,12 @@ double Pixels(const double* params, const Eigen::Vector2d& residual) {
   return std::hypot(params[0] * residual.x(), params[1] * residual.y());
 }
 
-void SetNaN(double* bearing) { bearing[0] = bearing[1] = bearing[2] = std::numeric_limits<double>::quiet_NaN(); }
-
 }  // namespace
 
 UnprojectStatus PinholeBrownConrady::Unproject(const double* params, const double* uv, double* bearing,
                                                const UnprojectOptions& options) {
+  if (!options.Check(nullptr)) return NoBearing(UnprojectCode::kInvalidArgument, bearing);
   UnprojectStatus status;
-  if (!options.Check(nullptr)) {
-    status.code = UnprojectCode::kInvalidArgument;
-    status.residual_px = std::numeric_limits<double>::quiet_NaN();
-    SetNaN(bearing);
-    return status;
-  }
   const Eigen::Vector2d target((uv[0] - params[2]) / params[0], (uv[1] - params[3]) / params[1]);
   Eigen::Vector2d x = target;  // (x', y'); the distorted point is the usual start
   Eigen::Vector2d residual = Residual(params, x, target);
@@ -103,7 +96,7 @@ UnprojectStatus PinholeBrownConrady::Unproject(const double* params, const doubl
                          DistortJacobian(params, x.x(), x.y()).determinant() > 0 && bearing[2] > kMinCosAngle;
   if (!in_domain) {
     status.code = UnprojectCode::kOutsideDomain;
-    SetNaN(bearing);
+    SetNaNBearing(bearing);
     return status;
   }
   status.code = UnprojectCode::kConverged;

@@ -2,6 +2,7 @@
 #include "common/camera/unproject_status.h"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace lightcap {
@@ -36,6 +37,15 @@ std::string UnprojectStatus::ToString() const {
   std::ostringstream os;
   os << UnprojectCodeName(code) << " after " << iterations << " iterations, residual " << residual_px << " px";
   return os.str();
+}
+
+void SetNaNBearing(double* bearing) {
+  bearing[0] = bearing[1] = bearing[2] = std::numeric_limits<double>::quiet_NaN();
+}
+
+UnprojectStatus NoBearing(UnprojectCode code, double* bearing) {
+  SetNaNBearing(bearing);
+  return UnprojectStatus{code, 0, std::numeric_limits<double>::quiet_NaN()};
 }
 
 }  // namespace lightcap

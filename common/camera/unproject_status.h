@@ -36,4 +36,11 @@ struct [[nodiscard]] UnprojectStatus {
   std::string ToString() const;
 };
 
+// Sets the 3 values of bearing to NaN: what a camera model's Unproject leaves when it has no bearing.
+void SetNaNBearing(double* bearing);
+
+// The status of an Unproject that has no bearing (kOutsideDomain, kInvalidArgument): sets the bearing to NaN and
+// returns `code` with 0 iterations and a NaN residual.
+UnprojectStatus NoBearing(UnprojectCode code, double* bearing);
+
 }  // namespace lightcap

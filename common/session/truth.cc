@@ -7,6 +7,7 @@
 #include "common/io/text_file.h"
 #include "common/io/yaml_reader.h"
 #include "common/session/yaml_fields.h"
+#include "common/studio/studio_yaml_nodes.h"
 
 namespace lightcap::session {
 namespace {
@@ -26,7 +27,7 @@ TruthCamera ParseCamera(const YamlNode& node) {
   cam.role = *role;
   cam.unit_id = node.OptionalString("unit_id", "");
   cam.intrinsics = ReadIntrinsics(node.Required("intrinsics"), /*params_required=*/true);
-  if (const std::optional<YamlNode> pose = node.Optional("T_world_cam")) cam.T_world_cam = ReadPose(*pose);
+  if (const std::optional<YamlNode> pose = node.Optional("T_world_cam")) cam.T_world_cam = ParsePoseNode(*pose);
   if (const std::optional<YamlNode> offset = node.Optional("clock_offset_ns")) cam.clock_offset_ns = ReadInt64(*offset);
   return cam;
 }
@@ -39,7 +40,7 @@ TruthView ParseView(const YamlNode& node, int expected_index) {
   if (view.index != expected_index) index.Fail("expected index " + std::to_string(expected_index));
   view.timestamp_ns = ReadInt64(node.Required("timestamp_ns"));
   view.floor = node.Required("floor").AsBool();
-  view.T_world_pattern = ReadPose(node.Required("T_world_pattern"));
+  view.T_world_pattern = ParsePoseNode(node.Required("T_world_pattern"));
   if (const std::optional<YamlNode> seen = node.Optional("seen_by")) view.seen_by = ReadStrings(*seen);
   return view;
 }
@@ -54,8 +55,8 @@ TruthProbe ParseProbe(const YamlNode& node, int expected_index) {
   probe.capture_timestamp_ns = ReadInt64(node.Required("capture_timestamp_ns"));
   probe.window_begin_ns = ReadInt64(node.Required("window_begin_ns"));
   probe.window_end_ns = ReadInt64(node.Required("window_end_ns"));
-  probe.T_world_rig = ReadPose(node.Required("T_world_rig"));
-  probe.T_world_probe = ReadPose(node.Required("T_world_probe"));
+  probe.T_world_rig = ParsePoseNode(node.Required("T_world_rig"));
+  probe.T_world_probe = ParsePoseNode(node.Required("T_world_probe"));
   if (const std::optional<YamlNode> v = node.Optional("rig_seen_by")) probe.rig_seen_by = ReadStrings(*v);
   if (const std::optional<YamlNode> v = node.Optional("lamps_seen")) probe.lamps_seen = ReadStrings(*v);
   if (const std::optional<YamlNode> v = node.Optional("blob_lamps")) probe.blob_lamps = ReadStrings(*v);
@@ -175,7 +176,7 @@ Truth ParseTruth(const std::string& yaml_text, const std::string& file_name_for_
   truth.seed = ReadUint64(root.Required("seed"));
   for (const YamlNode& c : root.Required("cameras").Elements()) truth.cameras.push_back(ParseCamera(c));
   truth.pattern = ReadPattern(root.Required("pattern"));
-  truth.T_rig_cam = ReadPose(root.Required("T_rig_cam"));
+  truth.T_rig_cam = ParsePoseNode(root.Required("T_rig_cam"));
   truth.radiometric_alpha = root.Required("radiometric_alpha").AsDouble();
   if (const std::optional<YamlNode> views = root.Optional("calibration_views")) {
     for (const YamlNode& v : views->Elements())

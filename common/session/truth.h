@@ -35,7 +35,7 @@ struct TruthCamera {
 struct TruthView {
   int index = 0;
   int64_t timestamp_ns = 0;  // host clock when the view was shown
-  bool floor = false;        // the floor reference view: T_world_pattern = identity
+  bool floor = false;        // the floor reference view: T_world_pattern = CalibrationPattern::FloorViewPose()
   Rigid3d T_world_pattern;
   std::vector<std::string> seen_by;  // camera ids that saw every pattern point
 };

@@ -1,6 +1,8 @@
 // YAML field readers and byte-stable writers for the session files and the scenario file.
 #include "common/session/yaml_fields.h"
 
+#include "common/studio/studio_yaml_nodes.h"
+
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -9,11 +11,6 @@
 
 namespace lightcap::session {
 namespace {
-
-// Same tolerances as studio.yaml (common/studio/studio_yaml.cc): a hand-typed quaternion with four decimals
-// has a norm within ~1e-4 of 1; a matrix typed with ~7 digits is orthonormal to ~1e-7.
-constexpr double kQuaternionNormTolerance = 1e-3;
-constexpr double kMatrixOrthonormalTolerance = 1e-6;
 
 template <typename Int>
 Int ReadInteger(const YamlNode& node, const char* range_name) {
@@ -45,65 +42,11 @@ Eigen::Vector3d ReadVector3(const YamlNode& node) {
   return Eigen::Vector3d(v[0], v[1], v[2]);
 }
 
-Rigid3d ReadPose(const YamlNode& node) {
-  node.CheckKeys({"rotation_wxyz", "translation_m", "matrix"});
-  const bool has_quaternion = node.Has("rotation_wxyz");
-  const bool has_matrix = node.Has("matrix");
-  if (has_quaternion == has_matrix) {
-    node.Fail(has_matrix ? "give either rotation_wxyz + translation_m or matrix, not both"
-                         : "missing the pose: give rotation_wxyz + translation_m, or matrix");
-  }
-  if (has_quaternion) {
-    const YamlNode q_node = node.Required("rotation_wxyz");
-    const std::vector<double> q = q_node.AsDoubles(4);
-    const Eigen::Quaterniond quaternion(q[0], q[1], q[2], q[3]);
-    if (std::abs(quaternion.norm() - 1.0) > kQuaternionNormTolerance) {
-      char buf[64];
-      std::snprintf(buf, sizeof(buf), "%.9g", quaternion.norm());
-      q_node.Fail(std::string("quaternion norm ") + buf + " is not 1 (within 1e-3); the order is w x y z");
-    }
-    Rigid3d pose(quaternion, ReadVector3(node.Required("translation_m")));
-    // A quaternion written from a unit one (17 digits) is unit to rounding: keep its bits, so that a file
-    // written by lightcap reads back bit-identical (normalising again would move the last bits).
-    if (std::abs(quaternion.squaredNorm() - 1.0) <= 8 * std::numeric_limits<double>::epsilon()) {
-      pose.rotation = quaternion;
-    }
-    return pose;
-  }
-  if (const std::optional<YamlNode> t = node.Optional("translation_m")) {
-    t->Fail("not used with matrix (the matrix holds the translation)");
-  }
-  const YamlNode m_node = node.Required("matrix");
-  const std::vector<double> m = m_node.AsDoubles(16);
-  Eigen::Matrix4d matrix;
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) matrix(r, c) = m[static_cast<std::size_t>(4 * r + c)];
-  }
-  Rigid3d pose;
-  std::string why;
-  if (!Rigid3d::FromMatrix4(matrix, &pose, &why, kMatrixOrthonormalTolerance)) m_node.Fail(why);
-  return pose;
-}
-
 CameraIntrinsics ReadIntrinsics(const YamlNode& node, bool params_required) {
-  node.CheckKeys({"model", "image_width", "image_height", "params"});
-  CameraIntrinsics in;
-  const YamlNode model_node = node.Required("model");
-  const std::string model_name = model_node.AsString();
-  const std::optional<CameraModel> model = CameraModelFromName(model_name);
-  if (!model) model_node.Fail("unknown camera model '" + model_name + "' (allowed: " + KnownCameraModelNames() + ")");
-  in.model = *model;
-  in.width = node.Required("image_width").AsIntInRange(1, 100000);
-  in.height = node.Required("image_height").AsIntInRange(1, 100000);
-  const std::optional<YamlNode> params = params_required ? node.Required("params") : node.Optional("params");
-  if (params) {
-    const std::size_t n = static_cast<std::size_t>(CameraModelNumParams(in.model));
-    if (!params->IsSequence() || params->raw().size() != n) {
-      params->Fail("expected " + std::to_string(n) + " numbers (" + std::string(CameraParamOrder(in.model)) + ") for " +
-                   model_name + ", got " +
-                   (params->IsSequence() ? std::to_string(params->raw().size()) : std::string("no sequence")));
-    }
-    in.params = params->AsDoubles(n);
+  CameraIntrinsics in = ParseIntrinsicsNode(node, params_required);
+  node.Required("image_width").AsIntInRange(1, 100000);
+  node.Required("image_height").AsIntInRange(1, 100000);
+  if (const std::optional<YamlNode> params = node.Optional("params")) {
     std::string why;
     if (!ValidateIntrinsics(in, &why)) params->Fail(why);
   }
@@ -111,14 +54,7 @@ CameraIntrinsics ReadIntrinsics(const YamlNode& node, bool params_required) {
 }
 
 CalibrationPattern ReadPattern(const YamlNode& node) {
-  node.CheckKeys({"kind", "rows", "cols", "spacing_m", "circle_diameter_m"});
-  CalibrationPattern p;
-  p.kind = node.Required("kind").AsChoice({"asymmetric_circles", "chessboard"}) == 0 ? PatternKind::kAsymmetricCircles
-                                                                                     : PatternKind::kChessboard;
-  p.rows = node.Required("rows").AsInt();
-  p.cols = node.Required("cols").AsInt();
-  p.spacing_m = node.Required("spacing_m").AsDouble();
-  if (p.kind == PatternKind::kAsymmetricCircles) p.circle_diameter_m = node.Required("circle_diameter_m").AsDouble();
+  const CalibrationPattern p = ParsePatternNode(node);
   Studio probe_studio;  // FindStudioProblem checks the pattern rules; it needs one camera to get that far
   probe_studio.cameras.emplace_back();
   probe_studio.cameras.back().id = "c";

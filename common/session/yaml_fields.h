@@ -26,14 +26,11 @@ uint64_t ReadUint64(const YamlNode& node);
 // Exactly 2 / 3 finite numbers.
 Eigen::Vector2d ReadVector2(const YamlNode& node);
 Eigen::Vector3d ReadVector3(const YamlNode& node);
-// A pose in studio.yaml's form (docs/formats.md "Pose"): {rotation_wxyz, translation_m} or {matrix}, same
-// tolerances (quaternion norm within 1e-3 of 1, normalised; matrix orthonormal within 1e-6, projected). A
-// quaternion already unit to rounding (as lightcap writes them) is kept bit for bit.
-Rigid3d ReadPose(const YamlNode& node);
-// {model, image_width, image_height, params}; params required when `params_required`, and checked with
-// ValidateIntrinsics when present.
+// Poses are read with studio.yaml's ParsePoseNode (common/studio/studio_yaml_nodes.h).
+// studio.yaml's intrinsics (ParseIntrinsicsNode), image sizes in [1, 100000], params (required when
+// `params_required`) checked with ValidateIntrinsics when present.
 CameraIntrinsics ReadIntrinsics(const YamlNode& node, bool params_required);
-// studio.yaml's `pattern` map {kind, rows, cols, spacing_m, circle_diameter_m}, with FindStudioProblem's rules.
+// studio.yaml's `pattern` map (ParsePatternNode), with FindStudioProblem's rules.
 CalibrationPattern ReadPattern(const YamlNode& node);
 // A sequence of strings (each not empty).
 std::vector<std::string> ReadStrings(const YamlNode& node);

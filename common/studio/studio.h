@@ -92,6 +92,16 @@ struct CalibrationPattern {
   //   asymmetric circles: p(i, j) = ((2·j + i mod 2)·spacing_m, i·spacing_m, 0)
   //   chessboard:         p(i, j) = (j·spacing_m, i·spacing_m, 0)
   std::vector<Eigen::Vector3d> ObjectPoints() const;
+  // The printed face of the pattern faces −z of the pattern frame, as in OpenCV: a camera sees the pattern
+  // from the z < 0 half-space, with the pattern's z axis pointing away from it (into the board). Seen from the
+  // other side the grid is mirrored, and a detector would number its points differently.
+  static Eigen::Vector3d PrintedFaceNormal() { return -Eigen::Vector3d::UnitZ(); }
+  // T_world_pattern of the floor reference view, which defines the world frame (DESIGN §3): the pattern lies
+  // printed face up on the floor, so world = pattern rotated by π about its x axis: world x = pattern x,
+  // world y = −pattern y, world z (up) = −pattern z, origin at object point 0.
+  static Rigid3d FloorViewPose() {
+    return Rigid3d(Eigen::Quaterniond(0.0, 1.0, 0.0, 0.0), Eigen::Vector3d::Zero());
+  }
 };
 
 // A class of rig markers an edge detector tells apart by colour: a box in HSV. HSV is computed from the

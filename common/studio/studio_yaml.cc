@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <system_error>
@@ -15,6 +16,7 @@
 #include "common/base/error.h"
 #include "common/io/text_file.h"
 #include "common/io/yaml_reader.h"
+#include "common/studio/studio_yaml_nodes.h"
 
 namespace lightcap {
 namespace {
@@ -34,74 +36,6 @@ double DegToRad(double deg) { return deg * kDegToRad; }
 // ---------------------------------------------------------------------------------------------------------
 // Reading
 
-Rigid3d ParsePose(const YamlNode& node) {
-  node.CheckKeys({"rotation_wxyz", "translation_m", "matrix"});
-  const bool has_quaternion = node.Has("rotation_wxyz");
-  const bool has_matrix = node.Has("matrix");
-  if (has_quaternion == has_matrix) {
-    node.Fail(has_matrix ? "give either rotation_wxyz + translation_m or matrix, not both"
-                         : "missing the pose: give rotation_wxyz + translation_m, or matrix");
-  }
-  if (has_quaternion) {
-    const YamlNode q_node = node.Required("rotation_wxyz");
-    const std::vector<double> q = q_node.AsDoubles(4);
-    Eigen::Quaterniond quaternion(q[0], q[1], q[2], q[3]);
-    const double norm = quaternion.norm();
-    if (std::abs(norm - 1.0) > kQuaternionNormTolerance) {
-      char buf[64];
-      std::snprintf(buf, sizeof(buf), "%.9g", norm);
-      q_node.Fail(std::string("quaternion norm ") + buf + " is not 1 (within 1e-3); the order is w x y z");
-    }
-    quaternion.normalize();
-    const std::vector<double> t = node.Required("translation_m").AsDoubles(3);
-    return Rigid3d(quaternion, Eigen::Vector3d(t[0], t[1], t[2]));
-  }
-  if (const std::optional<YamlNode> t = node.Optional("translation_m")) {
-    t->Fail("not used with matrix (the matrix holds the translation)");
-  }
-  const YamlNode m_node = node.Required("matrix");
-  const std::vector<double> m = m_node.AsDoubles(16);
-  if (m[12] != 0.0 || m[13] != 0.0 || m[14] != 0.0 || m[15] != 1.0) {
-    m_node.Fail("the last row of the row-major 4x4 matrix must be 0 0 0 1");
-  }
-  Eigen::Matrix3d r;
-  r << m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10];
-  const double error = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (error > kMatrixOrthonormalTolerance) {
-    char buf[64];
-    std::snprintf(buf, sizeof(buf), "%.3g", error);
-    m_node.Fail(std::string("the rotation part is not orthonormal (|RᵀR − I| = ") + buf + " > 1e-6)");
-  }
-  if (r.determinant() <= 0.0) m_node.Fail("the rotation part is a reflection (det < 0)");
-  if (error > kOrthonormalToRounding) {
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    r = svd.matrixU() * svd.matrixV().transpose();
-  }
-  return Rigid3d(Eigen::Quaterniond(r), Eigen::Vector3d(m[3], m[7], m[11]));
-}
-
-CameraIntrinsics ParseIntrinsics(const YamlNode& node) {
-  node.CheckKeys({"model", "image_width", "image_height", "params"});
-  CameraIntrinsics in;
-  const YamlNode model_node = node.Required("model");
-  const std::string model_name = model_node.AsString();
-  const std::optional<CameraModel> model = CameraModelFromName(model_name);
-  if (!model) model_node.Fail("unknown camera model '" + model_name + "' (allowed: " + KnownCameraModelNames() + ")");
-  in.model = *model;
-  in.width = node.Required("image_width").AsInt();
-  in.height = node.Required("image_height").AsInt();
-  if (const std::optional<YamlNode> params = node.Optional("params")) {
-    const std::size_t n = static_cast<std::size_t>(CameraModelNumParams(in.model));
-    if (!params->IsSequence() || params->raw().size() != n) {
-      params->Fail("expected " + std::to_string(n) + " numbers (" + std::string(CameraParamOrder(in.model)) + ") for " +
-                   model_name + ", got " +
-                   (params->IsSequence() ? std::to_string(params->raw().size()) : std::string("no sequence")));
-    }
-    in.params = params->AsDoubles(n);
-  }
-  return in;
-}
-
 StudioCamera ParseCamera(const YamlNode& node) {
   node.CheckKeys({"id", "role", "intrinsics", "T_world_cam", "unit_id", "curve_public_key"});
   StudioCamera cam;
@@ -111,28 +45,11 @@ StudioCamera ParseCamera(const YamlNode& node) {
   const std::optional<CameraRole> role = CameraRoleFromName(role_name);
   if (!role) role_node.Fail("unknown camera role '" + role_name + "' (allowed: " + KnownCameraRoleNames() + ")");
   cam.role = *role;
-  cam.intrinsics = ParseIntrinsics(node.Required("intrinsics"));
-  if (const std::optional<YamlNode> pose = node.Optional("T_world_cam")) cam.T_world_cam = ParsePose(*pose);
+  cam.intrinsics = ParseIntrinsicsNode(node.Required("intrinsics"), /*params_required=*/false);
+  if (const std::optional<YamlNode> pose = node.Optional("T_world_cam")) cam.T_world_cam = ParsePoseNode(*pose);
   cam.unit_id = node.OptionalString("unit_id", "");
   cam.curve_public_key = node.OptionalString("curve_public_key", "");
   return cam;
-}
-
-CalibrationPattern ParsePattern(const YamlNode& node) {
-  node.CheckKeys({"kind", "rows", "cols", "spacing_m", "circle_diameter_m"});
-  CalibrationPattern p;
-  const YamlNode kind_node = node.Required("kind");
-  p.kind = kind_node.AsChoice({"asymmetric_circles", "chessboard"}) == 0 ? PatternKind::kAsymmetricCircles
-                                                                         : PatternKind::kChessboard;
-  p.rows = node.Required("rows").AsInt();
-  p.cols = node.Required("cols").AsInt();
-  p.spacing_m = node.Required("spacing_m").AsDouble();
-  if (p.kind == PatternKind::kAsymmetricCircles) {
-    p.circle_diameter_m = node.Required("circle_diameter_m").AsDouble();
-  } else if (const std::optional<YamlNode> d = node.Optional("circle_diameter_m")) {
-    d->Fail("only for kind asymmetric_circles");
-  }
-  return p;
 }
 
 MarkerColorClass ParseColorClass(const YamlNode& node) {
@@ -167,7 +84,7 @@ Rig ParseRig(const YamlNode& node) {
   Rig rig;
   for (const YamlNode& c : node.Required("color_classes").Elements()) rig.color_classes.push_back(ParseColorClass(c));
   for (const YamlNode& m : node.Required("markers").Elements()) rig.markers.push_back(ParseMarker(m));
-  if (const std::optional<YamlNode> pose = node.Optional("T_rig_cam")) rig.T_rig_cam = ParsePose(*pose);
+  if (const std::optional<YamlNode> pose = node.Optional("T_rig_cam")) rig.T_rig_cam = ParsePoseNode(*pose);
   if (const std::optional<YamlNode> sigma = node.Optional("T_rig_cam_sigma")) {
     sigma->CheckKeys({"rotation_deg", "translation_m"});
     PoseSigma s;
@@ -319,6 +236,96 @@ void EmitRig(YAML::Emitter& out, const Rig& rig) {
 
 }  // namespace
 
+Rigid3d ParsePoseNode(const YamlNode& node) {
+  node.CheckKeys({"rotation_wxyz", "translation_m", "matrix"});
+  const bool has_quaternion = node.Has("rotation_wxyz");
+  const bool has_matrix = node.Has("matrix");
+  if (has_quaternion == has_matrix) {
+    node.Fail(has_matrix ? "give either rotation_wxyz + translation_m or matrix, not both"
+                         : "missing the pose: give rotation_wxyz + translation_m, or matrix");
+  }
+  if (has_quaternion) {
+    const YamlNode q_node = node.Required("rotation_wxyz");
+    const std::vector<double> q = q_node.AsDoubles(4);
+    Eigen::Quaterniond quaternion(q[0], q[1], q[2], q[3]);
+    const double norm = quaternion.norm();
+    if (std::abs(norm - 1.0) > kQuaternionNormTolerance) {
+      char buf[64];
+      std::snprintf(buf, sizeof(buf), "%.9g", norm);
+      q_node.Fail(std::string("quaternion norm ") + buf + " is not 1 (within 1e-3); the order is w x y z");
+    }
+    const std::vector<double> t = node.Required("translation_m").AsDoubles(3);
+    Rigid3d pose(quaternion, Eigen::Vector3d(t[0], t[1], t[2]));
+    // A quaternion written from a unit one (17 digits) is unit to rounding: keep its bits, so that a file
+    // written by lightcap reads back bit-identical (normalising again would move the last bits).
+    if (std::abs(quaternion.squaredNorm() - 1.0) <= 8 * std::numeric_limits<double>::epsilon()) {
+      pose.rotation = quaternion;
+    }
+    return pose;
+  }
+  if (const std::optional<YamlNode> t = node.Optional("translation_m")) {
+    t->Fail("not used with matrix (the matrix holds the translation)");
+  }
+  const YamlNode m_node = node.Required("matrix");
+  const std::vector<double> m = m_node.AsDoubles(16);
+  if (m[12] != 0.0 || m[13] != 0.0 || m[14] != 0.0 || m[15] != 1.0) {
+    m_node.Fail("the last row of the row-major 4x4 matrix must be 0 0 0 1");
+  }
+  Eigen::Matrix3d r;
+  r << m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10];
+  const double error = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (error > kMatrixOrthonormalTolerance) {
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%.3g", error);
+    m_node.Fail(std::string("the rotation part is not orthonormal (|RᵀR − I| = ") + buf + " > 1e-6)");
+  }
+  if (r.determinant() <= 0.0) m_node.Fail("the rotation part is a reflection (det < 0)");
+  if (error > kOrthonormalToRounding) {
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    r = svd.matrixU() * svd.matrixV().transpose();
+  }
+  return Rigid3d(Eigen::Quaterniond(r), Eigen::Vector3d(m[3], m[7], m[11]));
+}
+
+CameraIntrinsics ParseIntrinsicsNode(const YamlNode& node, bool params_required) {
+  node.CheckKeys({"model", "image_width", "image_height", "params"});
+  CameraIntrinsics in;
+  const YamlNode model_node = node.Required("model");
+  const std::string model_name = model_node.AsString();
+  const std::optional<CameraModel> model = CameraModelFromName(model_name);
+  if (!model) model_node.Fail("unknown camera model '" + model_name + "' (allowed: " + KnownCameraModelNames() + ")");
+  in.model = *model;
+  in.width = node.Required("image_width").AsInt();
+  in.height = node.Required("image_height").AsInt();
+  if (const std::optional<YamlNode> params = params_required ? node.Required("params") : node.Optional("params")) {
+    const std::size_t n = static_cast<std::size_t>(CameraModelNumParams(in.model));
+    if (!params->IsSequence() || params->raw().size() != n) {
+      params->Fail("expected " + std::to_string(n) + " numbers (" + std::string(CameraParamOrder(in.model)) + ") for " +
+                   model_name + ", got " +
+                   (params->IsSequence() ? std::to_string(params->raw().size()) : std::string("no sequence")));
+    }
+    in.params = params->AsDoubles(n);
+  }
+  return in;
+}
+
+CalibrationPattern ParsePatternNode(const YamlNode& node) {
+  node.CheckKeys({"kind", "rows", "cols", "spacing_m", "circle_diameter_m"});
+  CalibrationPattern p;
+  const YamlNode kind_node = node.Required("kind");
+  p.kind = kind_node.AsChoice({"asymmetric_circles", "chessboard"}) == 0 ? PatternKind::kAsymmetricCircles
+                                                                         : PatternKind::kChessboard;
+  p.rows = node.Required("rows").AsInt();
+  p.cols = node.Required("cols").AsInt();
+  p.spacing_m = node.Required("spacing_m").AsDouble();
+  if (p.kind == PatternKind::kAsymmetricCircles) {
+    p.circle_diameter_m = node.Required("circle_diameter_m").AsDouble();
+  } else if (const std::optional<YamlNode> d = node.Optional("circle_diameter_m")) {
+    d->Fail("only for kind asymmetric_circles");
+  }
+  return p;
+}
+
 Studio ParseStudio(const std::string& yaml_text, const std::string& file_name_for_errors) {
   const YamlDocument doc = YamlDocument::FromText(yaml_text, file_name_for_errors);
   const YamlNode root = doc.Root();
@@ -328,7 +335,7 @@ Studio ParseStudio(const std::string& yaml_text, const std::string& file_name_fo
   root.CheckKeys({"format", "name", "cameras", "pattern", "rig", "radiometric_alpha"});
   studio.name = root.OptionalString("name", "");
   for (const YamlNode& cam : root.Required("cameras").Elements(1)) studio.cameras.push_back(ParseCamera(cam));
-  studio.pattern = ParsePattern(root.Required("pattern"));
+  studio.pattern = ParsePatternNode(root.Required("pattern"));
   if (const std::optional<YamlNode> rig = root.Optional("rig")) studio.rig = ParseRig(*rig);
   if (const std::optional<YamlNode> alpha = root.Optional("radiometric_alpha")) {
     studio.radiometric_alpha = alpha->AsDouble();

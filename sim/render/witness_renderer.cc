@@ -51,6 +51,9 @@ struct Board {
   Eigen::Vector3d o;  // camera centre in the pattern frame
   double x_min = 0, x_max = 0, y_min = 0, y_max = 0;  // board rectangle
   bool circles = true;
+  // The camera is behind the board (on the +z side of the pattern frame, away from the printed face
+  // CalibrationPattern::PrintedFaceNormal): it sees the blank back of the board, no print.
+  bool back = false;
   double r = 0, r2 = 0;  // circle radius
   double s = 0;          // chessboard square side
   double sq_x_max = 0, sq_y_max = 0;  // chessboard squares span [−s, sq_x_max] × [−s, sq_y_max]
@@ -80,6 +83,7 @@ struct Board {
     *b = std::min(n - 1, static_cast<int>(std::floor((hi - origin) / cell)));
   }
   bool Printed(double x, double y) const {
+    if (back) return false;
     if (circles) {
       int ia, ib, ja, jb;
       CellRange(x - r, x + r, x_min, cells_x, &ia, &ib);
@@ -170,6 +174,7 @@ Board MakeBoard(const CameraIntrinsics& camera, const Rigid3d& T_cam_world, cons
   const Rigid3d T_pattern_cam = (T_cam_world * view.T_world_pattern).Inverse();
   board.R_pattern_cam = T_pattern_cam.rotation.toRotationMatrix();
   board.o = T_pattern_cam.translation;
+  board.back = board.o.dot(CalibrationPattern::PrintedFaceNormal()) <= 0.0;
   board.board_rgb = view.board_rgb_linear;
   board.print_rgb = view.print_rgb_linear;
   const std::vector<Eigen::Vector3d> points = p.ObjectPoints();
@@ -277,6 +282,7 @@ BoardCover ClassifyBoard(const Board& board, const std::array<const Corner*, 4>&
     return out;
   }
   out.board = Cover::kIn;
+  if (board.back) return out;  // blank back: print kOut
   if (!board.circles) {
     if (x1 < -board.s || x0 >= board.sq_x_max || y1 < -board.s || y0 >= board.sq_y_max) return out;
     const bool one_square = std::floor(x0 / board.s) == std::floor(x1 / board.s) &&

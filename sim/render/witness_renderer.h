@@ -19,7 +19,8 @@ namespace lightcap::sim {
 //  * Asymmetric circles: black filled discs of pattern.circle_diameter_m centred on pattern.ObjectPoints().
 //  * Chessboard: black and white squares of pattern.spacing_m whose inner corners are the ObjectPoints().
 // The board is the rectangle (pattern frame, z = 0) spanning the printed marks plus board_margin_m on every
-// side; the print is visible from both sides of the board (no front/back convention is imposed on T_world_pattern).
+// side. The print is on the board's −z face (CalibrationPattern::PrintedFaceNormal, OpenCV's convention: a camera
+// that sees the print sees the pattern frame's z axis pointing away from it); from behind, the board is blank.
 struct PatternView {
   CalibrationPattern pattern;
   Rigid3d T_world_pattern;  // maps pattern-frame points (studio.h: origin at point 0, z = 0 plane) to world

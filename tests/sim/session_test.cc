@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -293,7 +294,23 @@ TEST(SimulatedSession, ImagesShowTheTruth) {
         return static_cast<int>(
             image.at<uint8_t>(static_cast<int>(std::lround(uv->y())), static_cast<int>(std::lround(uv->x()))));
       };
+      // The smallest projected radius of a circle (board seen obliquely: a thin ellipse). The rounded centre pixel
+      // lies wholly inside the ellipse only when that radius exceeds the pixel's half diagonal plus the rounding
+      // offset (0.71 + 0.71 px); thinner ellipses are anti-aliased grey at their centre by design.
+      const auto min_radius_px = [&](const Eigen::Vector3d& c) {
+        const auto uv = [&](const Eigen::Vector3d& p) {
+          return *Project(cam.intrinsics, cam.T_world_cam->Inverse() * (view.T_world_pattern * p));
+        };
+        double r = std::numeric_limits<double>::infinity();
+        for (int k = 0; k < 16; ++k) {
+          const double a = k * M_PI / 16;
+          const Eigen::Vector3d d(std::cos(a), std::sin(a), 0);
+          r = std::min(r, (uv(c + 0.5 * truth.pattern.circle_diameter_m * d) - uv(c)).norm());
+        }
+        return r;
+      };
       for (int i = 0; i + 1 < truth.pattern.cols; ++i) {
+        if (min_radius_px(points[static_cast<std::size_t>(i)]) < 1.5) continue;
         EXPECT_LT(value_at(points[static_cast<std::size_t>(i)]), 100) << id << " view " << view.index;  // black print
         // Half way between two circles of one row (0.2 m apart): white board.
         EXPECT_GT(value_at(0.5 * (points[static_cast<std::size_t>(i)] + points[static_cast<std::size_t>(i + 1)])), 150)

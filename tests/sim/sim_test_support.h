@@ -66,17 +66,6 @@ inline std::filesystem::path DefaultScenarioPath() {
 // Every measurement σ, dropout and clock offset 0 (sensor noise of the images level too).
 inline void SwitchOffNoise(Scenario* s) { s->noise = NoiseSpec{0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, {}}; }
 
-// The message of the InputError `fn` throws ("no exception" when it does not throw).
-template <typename Fn>
-std::string ErrorOf(Fn&& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("unexpected exception: ") + e.what();
-  }
-  return "no exception";
-}
+using lightcap::testing::ErrorOf;
 
 }  // namespace lightcap::sim::testing

@@ -4,7 +4,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <random>
+#include <exception>
 #include <string>
+
+#include "common/base/error.h"
 
 namespace lightcap::testing {
 
@@ -29,6 +32,20 @@ std::mt19937_64 TestRng();
 // A fresh, empty folder under the system temp dir named after the running test; removed by the caller or left
 // for inspection when the test fails.
 std::filesystem::path ScratchDir();
+
+// The message of the InputError `fn` throws: "no exception" when it throws nothing, "unexpected exception: ..."
+// when it throws something else, so that a comparison with the expected one-line message fails visibly.
+template <typename Fn>
+std::string ErrorOf(Fn&& fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("unexpected exception: ") + e.what();
+  }
+  return "no exception";
+}
 
 }  // namespace lightcap::testing
 

@@ -20,17 +20,7 @@
 namespace lightcap {
 namespace {
 
-template <typename Fn>
-std::string ErrorOf(Fn&& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("unexpected exception: ") + e.what();
-  }
-  return "no exception";
-}
+using testing::ErrorOf;
 
 uint64_t Bits(double v) { return std::bit_cast<uint64_t>(v); }
 

@@ -13,18 +13,7 @@
 namespace lightcap {
 namespace {
 
-// The message of the InputError `fn` throws; fails the test when it throws nothing or something else.
-template <typename Fn>
-std::string ErrorOf(Fn&& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("unexpected exception: ") + e.what();
-  }
-  return "no exception";
-}
+using testing::ErrorOf;
 
 bool IsOneLine(const std::string& s) { return s.find('\n') == std::string::npos && s.find('\r') == std::string::npos; }
 

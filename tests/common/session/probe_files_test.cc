@@ -4,19 +4,12 @@
 #include <gtest/gtest.h>
 
 #include "common/base/error.h"
+#include "tests/testing/test_support.h"
 
 namespace lightcap::session {
 namespace {
 
-template <typename Fn>
-std::string ErrorOf(Fn&& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no exception";
-}
+using testing::ErrorOf;
 
 TEST(ProbeCaptures, RoundTripsExactly) {
   ProbeCaptures c;

@@ -11,15 +11,7 @@
 namespace lightcap::session {
 namespace {
 
-template <typename Fn>
-std::string ErrorOf(Fn&& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no exception";
-}
+using testing::ErrorOf;
 
 TEST(SessionPaths, NamesEveryFileOfTheFormat) {
   const SessionPaths paths("/s");

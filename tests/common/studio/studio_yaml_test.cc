@@ -18,17 +18,7 @@ namespace {
 
 std::filesystem::path ExamplePath() { return testing::SourceDir() / "docs" / "examples" / "studio.yaml"; }
 
-template <typename Fn>
-std::string ErrorOf(Fn&& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("unexpected exception: ") + e.what();
-  }
-  return "no exception";
-}
+using testing::ErrorOf;
 
 std::string ParseError(const std::string& text, const std::string& file = "s.yaml") {
   return ErrorOf([&] { ParseStudio(text, file); });

@@ -315,6 +315,40 @@ TEST(WitnessRenderer, NoiseIsDeterministicAndHasTheConfiguredSigma) {
   EXPECT_NEAR(sd / std::sqrt(2.0), std::sqrt(sigma * sigma + 1.0 / 12), 0.02 * sigma);
 }
 
+// The print is on the board's −z face only (CalibrationPattern::PrintedFaceNormal): turned by π about its x axis,
+// so that the camera looks at its back, the board is one uniform white (no circle shows through, as on a real
+// printed board; a print seen from behind would be detected mirrored and spoil a calibration).
+TEST(WitnessRenderer, BoardSeenFromBehindIsBlank) {
+  const CameraIntrinsics camera = MildWitness();
+  const CalibrationPattern pattern = AcirclesPattern();
+  for (const bool back : {false, true}) {
+    WitnessSceneView scene;
+    scene.pattern = PatternView{pattern, PatternPose(pattern, {0.0, 0.0, 1.4}, {back ? M_PI : 0.0, 0.2, 0})};
+    const cv::Mat image = RenderWitnessFrame(camera, Rigid3d::Identity(), scene, SensorNoise{}, 0);
+    cv::Mat gray;
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+    // Grey levels at the images of the circle centres and half way between neighbours of a row.
+    const std::vector<Eigen::Vector3d> points = pattern.ObjectPoints();
+    int lo = 255, hi = 0;
+    for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+      for (const Eigen::Vector3d& p : {points[i], Eigen::Vector3d(0.5 * (points[i] + points[i + 1]))}) {
+        const Eigen::Vector2d uv = *Project(camera, scene.pattern->T_world_pattern * p);
+        const int v = gray.at<uint8_t>(static_cast<int>(std::lround(uv.y())), static_cast<int>(std::lround(uv.x())));
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+    }
+    SCOPED_TRACE(back ? "back" : "front");
+    if (back) {
+      EXPECT_LE(hi - lo, 1);  // uniform white, to rounding
+      EXPECT_GT(lo, 150);
+    } else {
+      EXPECT_LT(lo, 100);  // the print shows
+      EXPECT_GT(hi, 150);
+    }
+  }
+}
+
 // OpenCV's own detectors find the rendered patterns where the models put them (an independent check of
 // orientation, numbering and geometry): cv::findCirclesGrid on the asymmetric grid (its SimpleBlobDetector
 // centres are moments of binarised blobs, good to ~0.1 px, hence the 0.25 px bound) and
