@@ -1,5 +1,13 @@
 # lightcap::host and the lightcap CLI: ingest, calibration, registration, probe, lights, export.
 lightcap_find(CLI11 DEBIAN libcli11-dev)
+set(calib_sources calib/calibration_data.cc calib/pose_manifold.cc calib/bundle_adjustment.cc calib/intrinsics_init.cc
+                  calib/image_observations.cc calib/extrinsics_init.cc calib/calibrator.cc calib/pose_conversion.cc
+                  calib/calibration_model.cc calib/synthetic_scene.cc calib/session_input.cc
+                  calib/calibration_report.cc)
+lightcap_add_library(host
+  SOURCES ${calib_sources}
+  PUBLIC_DEPS lightcap::common Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs)
 lightcap_add_executable(lightcap
   SOURCES cli/main.cc cli/version_command.cc cli/check_command.cc cli/log_command.cc cli/simulate_command.cc
-  DEPS lightcap::common lightcap::sim CLI11::CLI11)
+          cli/calibrate_command.cc cli/intrinsics_command.cc cli/progress_line.cc
+  DEPS lightcap::host lightcap::common lightcap::sim CLI11::CLI11)

@@ -15,5 +15,7 @@ void RegisterVersionCommand(CLI::App& app, CommandAction* action);
 void RegisterCheckCommand(CLI::App& app, CommandAction* action);
 void RegisterLogCommand(CLI::App& app, CommandAction* action);
 void RegisterSimulateCommand(CLI::App& app, CommandAction* action);
+void RegisterCalibrateCommand(CLI::App& app, CommandAction* action);
+void RegisterIntrinsicsCommand(CLI::App& app, CommandAction* action);
 
 }  // namespace lightcap::cli

@@ -7,6 +7,7 @@
 
 #include "common/base/error.h"
 #include "host/cli/commands.h"
+#include "host/cli/progress_line.h"
 #include "sim/scenario.h"
 #include "sim/session_writer.h"
 
@@ -21,25 +22,6 @@ struct SimulateArgs {
   bool force = false;
 };
 
-// One progress line on stderr, rewritten in place at most every 200 ms (and at the end of each stage).
-class ProgressLine {
- public:
-  void Update(const sim::SimulationProgress& p) {
-    const auto now = std::chrono::steady_clock::now();
-    const bool stage_done = p.total > 0 && p.done == p.total;
-    if (p.total <= 1 && p.done == 0) return;  // quick stages of the features level: no line
-    if (!stage_done && now - last_ < std::chrono::milliseconds(200)) return;
-    last_ = now;
-    // The stage is padded to a fixed width so that a shorter name does not leave characters of the last one.
-    std::fprintf(stderr, "\r%-24.*s %d/%d", static_cast<int>(p.stage.size()), p.stage.data(), p.done, p.total);
-    if (stage_done) std::fputc('\n', stderr);
-    std::fflush(stderr);
-  }
-
- private:
-  std::chrono::steady_clock::time_point last_{};
-};
-
 int Run(const SimulateArgs& args) {
   const std::optional<session::SimulationLevel> level = session::SimulationLevelFromName(args.level);
   if (!level) throw InputError("--level: unknown level '" + args.level + "' (allowed: features, images)");
@@ -51,7 +33,10 @@ int Run(const SimulateArgs& args) {
   ProgressLine line;
   const auto start = std::chrono::steady_clock::now();
   const sim::SimulationSummary summary =
-      sim::WriteSession(scenario, options, args.out, [&](const sim::SimulationProgress& p) { line.Update(p); });
+      sim::WriteSession(scenario, options, args.out, [&](const sim::SimulationProgress& p) {
+        if (p.total <= 1 && p.done == 0) return;  // quick stages of the features level: no line
+        line.Update(std::string(p.stage), p.done, p.total);
+      });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (const std::string& w : summary.warnings) std::fprintf(stderr, "lightcap: warning: %s\n", w.c_str());
   std::printf("simulated session '%s' (seed %llu, level %s) in %s: %.2f s\n%s", scenario.name.c_str(),

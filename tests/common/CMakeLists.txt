@@ -1,5 +1,5 @@
 # Unit tests of common/, one binary per concept folder.
-foreach(area base geometry camera studio io wire session)
+foreach(area base geometry camera studio io wire pattern session)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt")
     add_subdirectory(${area})
   endif()

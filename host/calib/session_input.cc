@@ -1,0 +1,204 @@
+// Session folder → calibration input: log records of the calibration phase grouped into views, principal images.
+#include "host/calib/session_input.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "common/base/error.h"
+#include "common/session/session_log.h"
+
+namespace lightcap::calib {
+namespace {
+
+v1::PatternKind WireKind(PatternKind kind) {
+  return kind == PatternKind::kChessboard ? v1::PATTERN_KIND_CHESSBOARD : v1::PATTERN_KIND_ASYMMETRIC_CIRCLES;
+}
+
+// One calibration-phase frame of one camera.
+struct Frame {
+  int64_t time_ns = 0;
+  int camera = -1;
+  bool has_pattern = false;
+  v1::PatternDetection pattern;
+};
+
+}  // namespace
+
+bool SessionInputOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (floor_view && *floor_view < 0) return fail("floor_view must be ≥ 0");
+  if (!(default_sigma_px > 0) || !std::isfinite(default_sigma_px)) return fail("default_sigma_px must be > 0");
+  if (!(view_gap_s > 0) || !std::isfinite(view_gap_s)) return fail("view_gap_s must be > 0");
+  return detector.Check(why);
+}
+
+CalibrationData ReadSessionObservations(const session::SessionPaths& paths, const Studio& studio,
+                                        const SessionInputOptions& options, SessionInputReport* report) {
+  std::string why;
+  if (!options.Check(&why)) throw InputError("calibration session options: " + why);
+  CalibrationData data;
+  std::map<std::string, int> camera_of_id;
+  int principal = -1;
+  for (const StudioCamera& cam : studio.cameras) {
+    if (cam.role == CameraRole::kProbe) continue;
+    camera_of_id[cam.id] = data.NumCameras();
+    if (cam.role == CameraRole::kPrincipal) principal = data.NumCameras();
+    data.cameras.push_back(
+        {cam.id, cam.role, FromCameraModel(cam.intrinsics.model), cam.intrinsics.width, cam.intrinsics.height});
+  }
+  if (data.cameras.empty())
+    throw InputError(paths.StudioYaml().string() + ": no witness or principal camera to calibrate");
+  data.object_points = studio.pattern.ObjectPoints();
+
+  // Unit → camera: the unit's hello names its camera; the studio's unit_id is the fallback.
+  std::map<std::string, std::string> camera_of_unit;
+  for (const StudioCamera& cam : studio.cameras) {
+    if (!cam.unit_id.empty()) camera_of_unit[cam.unit_id] = cam.id;
+  }
+  session::SessionLogReader reader(paths);
+  v1::SessionRecord record;
+  std::vector<Frame> frames;
+  bool in_calibration = false, saw_phase = false;
+  std::map<std::string, int> ignored_units;
+  int wrong_pattern = 0;
+  while (reader.Next(&record)) {
+    if (record.has_phase()) {
+      if (record.phase().phase() == v1::PHASE_CALIBRATION) {
+        in_calibration = record.phase().begin();
+        saw_phase = true;
+      }
+      continue;
+    }
+    if (!record.has_envelope()) continue;
+    const v1::Envelope& env = record.envelope();
+    const std::string& unit = env.header().unit_id();
+    if (env.has_hello()) {
+      camera_of_unit[unit] = env.hello().camera_id();
+      continue;
+    }
+    if (!env.has_features() || (saw_phase && !in_calibration)) continue;
+    const auto unit_camera = camera_of_unit.find(unit);
+    const auto camera =
+        unit_camera == camera_of_unit.end() ? camera_of_id.end() : camera_of_id.find(unit_camera->second);
+    if (camera == camera_of_id.end()) {
+      ++ignored_units[unit];
+      continue;
+    }
+    Frame f;
+    f.time_ns = env.header().capture_timestamp_ns();
+    f.camera = camera->second;
+    f.has_pattern = env.features().has_pattern();
+    if (f.has_pattern) {
+      const v1::PatternDetection& p = env.features().pattern();
+      if (p.kind() != WireKind(studio.pattern.kind) || static_cast<int>(p.rows()) != studio.pattern.rows ||
+          static_cast<int>(p.cols()) != studio.pattern.cols) {
+        ++wrong_pattern;
+        f.has_pattern = false;
+      } else {
+        f.pattern = p;
+      }
+    }
+    frames.push_back(std::move(f));
+  }
+  report->log_summary = reader.Summary();
+  for (const auto& [unit, n] : ignored_units) {
+    report->notes.push_back("unit '" + unit + "': " + std::to_string(n) +
+                            " frames ignored (its camera is not a witness or principal camera of the studio)");
+  }
+  if (wrong_pattern > 0) {
+    report->notes.push_back(std::to_string(wrong_pattern) + " detections ignored: not the studio's " +
+                            std::to_string(studio.pattern.cols) + "x" + std::to_string(studio.pattern.rows) +
+                            " pattern");
+  }
+  if (frames.empty()) {
+    throw InputError(paths.LogDir().string() + ": no FeatureFrame of the calibration phase in the session log (" +
+                     report->log_summary + ")");
+  }
+  std::stable_sort(frames.begin(), frames.end(), [](const Frame& a, const Frame& b) { return a.time_ns < b.time_ns; });
+  const int64_t gap_ns = static_cast<int64_t>(options.view_gap_s * 1e9);
+  int view = -1;
+  int64_t last = 0;
+  bool principal_in_log = false;
+  for (const Frame& f : frames) {
+    if (view < 0 || f.time_ns - last > gap_ns) {
+      ++view;
+      data.view_names.push_back("view_" + session::IndexText(view));
+    }
+    last = f.time_ns;
+    ++report->feature_frames;
+    if (!f.has_pattern) continue;
+    ++report->detections;
+    principal_in_log = principal_in_log || f.camera == principal;
+    PatternObservation o;
+    o.camera = f.camera;
+    o.view = view;
+    o.sigma_px = f.pattern.sigma_px() > 0 ? f.pattern.sigma_px() : options.default_sigma_px;
+    const int n = f.pattern.xy_size() / 2;
+    for (int i = 0; i < n; ++i) {
+      o.image_points.emplace_back(f.pattern.xy(2 * i), f.pattern.xy(2 * i + 1));
+      o.point_ids.push_back(f.pattern.point_index_size() == 0 ? i : static_cast<int>(f.pattern.point_index(i)));
+    }
+    // A second detection of the same camera in one view (a unit that sent two frames): keep the first.
+    bool duplicate = false;
+    for (const PatternObservation& other : data.observations)
+      duplicate = duplicate || (other.camera == o.camera && other.view == o.view);
+    if (duplicate) {
+      report->notes.push_back(CameraName(data, o.camera) + ": a second detection in " + ViewName(data, view) +
+                              " ignored");
+      continue;
+    }
+    data.observations.push_back(std::move(o));
+  }
+  report->views = data.NumViews();
+
+  // The principal camera's images, when its detections are not in the log.
+  if (principal >= 0 && !principal_in_log) {
+    const std::string& id = data.cameras[principal].id;
+    for (int v = 0; v < data.NumViews(); ++v) {
+      const std::filesystem::path path = paths.CalibImage(id, v);
+      std::error_code ec;
+      if (!std::filesystem::exists(path, ec)) continue;
+      const cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+      if (image.empty()) throw InputError(InputLocation{path.string(), 0, ""}, "cannot read the image");
+      ++report->images;
+      const PatternDetection d = DetectPattern(image, studio.pattern, options.detector);
+      if (!d.found) {
+        report->notes.push_back(path.filename().string() + ": " + d.message);
+        continue;
+      }
+      ++report->image_detections;
+      PatternObservation o;
+      o.camera = principal;
+      o.view = v;
+      o.image_points = d.image_points;
+      o.point_ids = d.point_ids;
+      o.sigma_px = options.default_sigma_px;
+      data.observations.push_back(std::move(o));
+    }
+  }
+
+  if (options.floor_view) {
+    const int f = *options.floor_view;
+    if (f >= data.NumViews()) {
+      throw InputError("floor view " + std::to_string(f) + " does not exist: the session has " +
+                       std::to_string(data.NumViews()) + " calibration views");
+    }
+    bool seen = false;
+    for (const PatternObservation& o : data.observations) seen = seen || o.view == f;
+    if (!seen) {
+      throw InputError("the floor view (view " + std::to_string(f) +
+                       ") is seen by no camera: the world frame cannot be placed (choose another floor view, or "
+                       "calibrate without one: the world is then the first camera's frame)");
+    }
+    data.world_reference = WorldReference{f, CalibrationPattern::FloorViewPose()};
+  }
+  return data;
+}
+
+}  // namespace lightcap::calib
