@@ -2,9 +2,9 @@
 # The README's main command: installs what is missing, builds, and runs lightcap's main job.
 #
 # Today that is: simulate the default studio (sim/scenarios/default.yaml: 6 witness cameras, a principal camera,
-# 3 spot lamps, 30 probe positions) into a session folder with ground truth, check the studio description the
-# host sees, summarise the recorded feature log, and probe libcamera through the edge daemon. As calibration,
-# registration and light estimation land, this becomes `lightcap demo`: real edge processes streaming over
+# 4 spot lamps, 30 probe positions) into a session folder with ground truth, check the studio description the
+# host sees, summarise the recorded feature log, calibrate every witness and the principal camera from it (one
+# bundle adjustment), and probe libcamera through the edge daemon. As registration and light estimation land, this becomes `lightcap demo`: real edge processes streaming over
 # tcp://127.0.0.1, then calibrate → register → estimate → export, printing the lights against the truth.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,6 +18,8 @@ echo "== the studio description the host starts from"
 $lightcap check "$out/session/studio.yaml"
 echo "== the recorded feature log"
 $lightcap log dump "$out/session/log/features.lclog" --limit 5
+echo "== calibration: all witness cameras and the principal camera, one bundle adjustment"
+$lightcap calibrate "$out/session"
 echo "== edge unit: libcamera"
 build/bin/lightcap-edge --list-cameras 2>/dev/null
-echo "== outputs: $out/session (truth in $out/session/truth/truth.yaml)"
+echo "== outputs: $out/session, calibration in $out/session/out/ (truth in $out/session/truth/truth.yaml)"
