@@ -62,11 +62,13 @@ witness_ring:
 placements:
   - {camera: principal, position_m: [0.35, -4.0, 1.7], look_at_m: [0.35, 0, 0.8]}
 
+# The board waved through the set for 80 s, a view every 0.5 s (160 views plus the floor view): a realistic
+# capture, and what the 0.05° / 1 mm calibration bars need at 0.2 px (docs/calibration.md "Accuracy").
 calibration:
   view_interval_s: 0.5
   floor_view_index: 0
   generate:
-    count: 40
+    count: 160
     centre_min_m: [-1.5, -1.2, 0.9]
     centre_max_m: [1.5, 1.2, 1.9]
     max_tilt_deg: 20

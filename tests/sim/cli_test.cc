@@ -40,7 +40,7 @@ TEST(SimulateCli, WritesTheDefaultScenario) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(run.err, "");  // default.yaml is well conditioned: no warnings
   EXPECT_NE(run.out.find("probe captures: 30, lamps: 4"), std::string::npos) << run.out;
-  EXPECT_NE(run.out.find("calibration views: 41"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("calibration views: 161"), std::string::npos) << run.out;
   for (const char* file : {"session.yaml", "studio.yaml", "log/features.lclog", "probes/captures.yaml",
                            "probes/blobs.yaml", "truth/truth.yaml"}) {
     EXPECT_TRUE(std::filesystem::is_regular_file(session / file)) << file;

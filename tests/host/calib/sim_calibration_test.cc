@@ -74,13 +74,12 @@ const session::TruthCamera& TruthOf(const session::Truth& truth, const std::stri
 
 // The bars for this scenario are focal lengths within 0.1 %, rotations within 0.05°, positions within 1 mm.
 // What the data allow is the covariance of the estimate, whose σs ReportedSigmasMatchErrorsOverSeeds validates
-// against the actual errors: at σ = 0.2 px this scenario's view plan (boards near the set's centre, hence near
-// every image's centre, tilted ≤ 20°) gives σ ≈ 0.02 % for the focal, 0.04–0.06° for rotations (coupled to the
-// weakly seen principal point) and ≈ 1.1 mm for positions (the single floor view fixes the world). So:
-//  * focal lengths within the 0.1 % (≥ 4σ);
+// against the actual errors: at σ = 0.2 px this scenario's 160 views give σ ≈ 0.005 % for the focal, 0.016–0.028°
+// for rotations and 0.63–0.89 mm for positions (sqrt of the trace), the positions dominated by the world's tilt,
+// which the single floor view fixes to ~0.01° (0.7 mm at the cameras' 4 m). So:
+//  * focal lengths within 0.1 % and rotations within 0.05° (both ≥ 2σ of the 3-D error);
 //  * every camera's pose error within the 99.9 % Mahalanobis bound of its own covariance, χ²(6) < 22.46 — the
-//    issue's 0.05° / 1 mm are ≈ 1σ here and no estimator meets them reliably (printed; with the scenario's own
-//    σ = 0.1 px the worst errors are 0.044° / 0.61 mm);
+//    issue's 1 mm is ~1.2σ here: printed, met at this seed, but no estimator meets it for every noise draw;
 //  * the whitened final cost inside the central 99.9 % of χ²(dof) (Wilson–Hilferty quantiles, z = ±3.29).
 TEST(SimulatedStudio, DefaultScenarioAgainstTruth) {
   const SimRun run = RunDefaultStudio(1, "seed1");
@@ -103,9 +102,10 @@ TEST(SimulatedStudio, DefaultScenarioAgainstTruth) {
                 e.head<3>().norm() * kRadToDeg, std::sqrt(P.topLeftCorner<3, 3>().trace()) * kRadToDeg,
                 e.tail<3>().norm() * 1e3, std::sqrt(P.bottomRightCorner<3, 3>().trace()) * 1e3);
     EXPECT_LT(f_err, 1e-3) << t.id;
+    EXPECT_LT(e.head<3>().norm() * kRadToDeg, 0.05) << t.id;
     EXPECT_LT(e.dot(P.ldlt().solve(e)), 22.46) << t.id;
-    if (!(e.head<3>().norm() * kRadToDeg < 0.05) || !(e.tail<3>().norm() < 1e-3)) {
-      std::printf("  %s: outside the issue's 0.05° / 1 mm, inside its own covariance\n", t.id.c_str());
+    if (!(e.tail<3>().norm() < 1e-3)) {
+      std::printf("  %s: position outside the issue's 1 mm, inside its own covariance\n", t.id.c_str());
     }
   }
 }
