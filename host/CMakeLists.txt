@@ -4,10 +4,15 @@ set(calib_sources calib/calibration_data.cc calib/pose_manifold.cc calib/bundle_
                   calib/image_observations.cc calib/extrinsics_init.cc calib/calibrator.cc calib/pose_conversion.cc
                   calib/calibration_model.cc calib/synthetic_scene.cc calib/session_input.cc
                   calib/calibration_report.cc)
+set(register_sources register/rig_registration.cc register/probe_registration.cc)
+list(APPEND register_sources register/hand_eye.cc)
+set(report_sources report/plot.cc)
 lightcap_add_library(host
-  SOURCES ${calib_sources}
-  PUBLIC_DEPS lightcap::common Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs)
+  SOURCES ${calib_sources} ${register_sources} ${report_sources}
+  PUBLIC_DEPS lightcap::common Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs
+  PRIVATE_DEPS yaml-cpp)
 lightcap_add_executable(lightcap
   SOURCES cli/main.cc cli/version_command.cc cli/check_command.cc cli/log_command.cc cli/simulate_command.cc
-          cli/calibrate_command.cc cli/intrinsics_command.cc cli/progress_line.cc
+          cli/calibrate_command.cc cli/intrinsics_command.cc cli/register_command.cc cli/progress_line.cc
   DEPS lightcap::host lightcap::common lightcap::sim CLI11::CLI11)
+target_sources(lightcap PRIVATE cli/handeye_command.cc)

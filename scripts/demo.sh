@@ -4,8 +4,9 @@
 # Today that is: simulate the default studio (sim/scenarios/default.yaml: 6 witness cameras, a principal camera,
 # 4 spot lamps, 30 probe positions) into a session folder with ground truth, check the studio description the
 # host sees, summarise the recorded feature log, calibrate every witness and the principal camera from it (one
-# bundle adjustment), and probe libcamera through the edge daemon. As registration and light estimation land, this becomes `lightcap demo`: real edge processes streaming over
-# tcp://127.0.0.1, then calibrate → register → estimate → export, printing the lights against the truth.
+# bundle adjustment), calibrate the rig → probe-camera transform (hand-eye), register every probe capture, and
+# probe libcamera through the edge daemon. As light estimation lands, this becomes `lightcap demo`: real edge
+# processes streaming over tcp://127.0.0.1, then calibrate → handeye → register → estimate → export, printing the lights against the truth.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh >/dev/null
@@ -20,6 +21,10 @@ echo "== the recorded feature log"
 $lightcap log dump "$out/session/log/features.lclog" --limit 5
 echo "== calibration: all witness cameras and the principal camera, one bundle adjustment"
 $lightcap calibrate "$out/session"
+echo "== hand-eye: the rig → probe-camera transform from the probe's views of the standing pattern"
+$lightcap handeye "$out/session"
+echo "== registration: the probe camera's pose at every probe capture, from the rig markers"
+$lightcap register "$out/session"
 echo "== edge unit: libcamera"
 build/bin/lightcap-edge --list-cameras 2>/dev/null
 echo "== outputs: $out/session, calibration in $out/session/out/ (truth in $out/session/truth/truth.yaml)"

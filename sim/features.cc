@@ -50,6 +50,8 @@ v1::PatternKind WirePatternKind(PatternKind kind) {
 v1::Mode ModeAt(const Scenario& s, const Timeline& t, int64_t true_ns) {
   if (true_ns >= t.calibration_begin_ns && true_ns <= t.calibration_end_ns) return v1::MODE_CALIBRATION;
   if (s.probing && true_ns >= t.probing_begin_ns && true_ns <= t.probing_end_ns) return v1::MODE_TRACKING;
+  // The hand-eye phase: the pattern and the rig's markers on every frame.
+  if (s.hand_eye && true_ns >= t.hand_eye_begin_ns && true_ns <= t.hand_eye_end_ns) return v1::MODE_CALIBRATION;
   return v1::MODE_IDLE;
 }
 
@@ -59,6 +61,20 @@ void FillFrame(const session::TruthCamera& cam, int64_t frame_index, v1::Feature
   frame->mutable_image_size()->set_height(static_cast<uint32_t>(cam.intrinsics.height));
   frame->set_exposure_us(10000.0);
   frame->set_analogue_gain(1.0);
+}
+
+// A complete pattern detection: the noise-free points plus noise.pattern_px, in object-point order.
+void FillPattern(const Scenario& s, const std::vector<Eigen::Vector2d>& points, Rng& noise,
+                 v1::PatternDetection* detection) {
+  const CalibrationPattern& pattern = s.studio.pattern;
+  detection->set_kind(WirePatternKind(pattern.kind));
+  detection->set_rows(static_cast<uint32_t>(pattern.rows));
+  detection->set_cols(static_cast<uint32_t>(pattern.cols));
+  detection->set_sigma_px(s.noise.pattern_px);
+  for (const Eigen::Vector2d& uv : points) {
+    detection->add_xy(uv.x() + s.noise.pattern_px * noise.Normal());
+    detection->add_xy(uv.y() + s.noise.pattern_px * noise.Normal());
+  }
 }
 
 // The pattern frames of one unit (witness or principal pseudo-unit), one per calibration view.
@@ -75,41 +91,52 @@ void AddPatternFrames(const Scenario& s, const GeneratedStudio& g, const session
     const std::optional<std::vector<Eigen::Vector2d>> points = ObservePattern(
         cam.intrinsics, *cam.T_world_cam, pattern, view.T_world_pattern, s.calibration.max_view_angle_rad);
     if (points && !Bernoulli(dropout, s.noise.pattern_dropout)) {
-      v1::PatternDetection* detection = frame->mutable_pattern();
-      detection->set_kind(WirePatternKind(pattern.kind));
-      detection->set_rows(static_cast<uint32_t>(pattern.rows));
-      detection->set_cols(static_cast<uint32_t>(pattern.cols));
-      detection->set_sigma_px(s.noise.pattern_px);
-      for (const Eigen::Vector2d& uv : *points) {
-        detection->add_xy(uv.x() + s.noise.pattern_px * noise.Normal());
-        detection->add_xy(uv.y() + s.noise.pattern_px * noise.Normal());
-      }
+      FillPattern(s, *points, noise, frame->mutable_pattern());
       ++stats->pattern_detections;
     }
     out->push_back(std::move(m));
   }
 }
 
-// The tracking frames of one witness unit over the probing phase.
+// Where the rig stands still and what else the frames of a phase show.
+struct StillPhase {
+  const std::vector<session::TruthProbe>* stills = nullptr;  // probe captures or hand-eye stations
+  std::string stream;                                        // noise stream infix: "" or "handeye/"
+  bool stream_transit = true;
+  const Rigid3d* T_world_pattern = nullptr;  // the standing pattern of the hand-eye phase; nullptr = none
+};
+
+// The frames of one witness unit over a phase with still windows: the rig's markers, and the standing pattern.
 void AddMarkerFrames(const Scenario& s, const GeneratedStudio& g, const session::TruthCamera& cam,
-                     std::vector<UnitMessage>* out, SimulatedFeatures* stats) {
-  const session::Truth& truth = g.truth;
-  if (truth.probes.empty()) return;
-  Rng noise = StreamRng(s.seed, "noise/marker/" + cam.unit_id);
-  Rng dropout = StreamRng(s.seed, "dropout/marker/" + cam.unit_id);
+                     const StillPhase& phase, std::vector<UnitMessage>* out, SimulatedFeatures* stats) {
+  const std::vector<session::TruthProbe>& stills = *phase.stills;
+  if (stills.empty()) return;
+  Rng noise = StreamRng(s.seed, "noise/" + phase.stream + "marker/" + cam.unit_id);
+  Rng dropout = StreamRng(s.seed, "dropout/" + phase.stream + "marker/" + cam.unit_id);
+  Rng pattern_noise = StreamRng(s.seed, "noise/" + phase.stream + "pattern/" + cam.unit_id);
+  Rng pattern_dropout = StreamRng(s.seed, "dropout/" + phase.stream + "pattern/" + cam.unit_id);
+  std::optional<std::vector<Eigen::Vector2d>> pattern_points;
+  if (phase.T_world_pattern != nullptr) {
+    pattern_points = ObservePattern(cam.intrinsics, *cam.T_world_cam, s.studio.pattern, *phase.T_world_pattern,
+                                    s.calibration.max_view_angle_rad);
+  }
   const Timeline& t = g.timeline;
-  const int64_t first = (truth.probes.front().window_begin_ns - t.start_ns + t.frame_period_ns - 1) / t.frame_period_ns;
-  const int64_t last = (truth.probes.back().window_end_ns - t.start_ns) / t.frame_period_ns;
+  const int64_t first = (stills.front().window_begin_ns - t.start_ns + t.frame_period_ns - 1) / t.frame_period_ns;
+  const int64_t last = (stills.back().window_end_ns - t.start_ns) / t.frame_period_ns;
   const Rig& rig = *s.studio.rig;
   for (int64_t n = first; n <= last; ++n) {
     const int64_t true_ns = t.FrameTime(n);
     bool moving = false;
-    const Rigid3d T_world_rig = RigPoseAt(truth, true_ns, &moving);
-    if (moving && !s.probing->stream_transit) continue;
+    const Rigid3d T_world_rig = RigPoseAt(stills, true_ns, &moving);
+    if (moving && !phase.stream_transit) continue;
     UnitMessage m;
     m.true_ns = true_ns;
     v1::FeatureFrame* frame = m.envelope.mutable_features();
     FillFrame(cam, n, frame);
+    if (pattern_points && !Bernoulli(pattern_dropout, s.noise.pattern_dropout)) {
+      FillPattern(s, *pattern_points, pattern_noise, frame->mutable_pattern());
+      ++stats->pattern_detections;
+    }
     struct Detection {
       const RigMarker* marker;
       Eigen::Vector2d uv;
@@ -164,7 +191,14 @@ void AddUnit(const Scenario& s, const GeneratedStudio& g, const session::TruthCa
   h->set_architecture("aarch64");
   messages.push_back(std::move(hello));
   AddPatternFrames(s, g, cam, principal, unit_id, &messages, stats);
-  if (!principal) AddMarkerFrames(s, g, cam, &messages, stats);
+  if (!principal && s.probing) {
+    AddMarkerFrames(s, g, cam, StillPhase{&g.truth.probes, "", s.probing->stream_transit, nullptr}, &messages, stats);
+  }
+  if (!principal && g.truth.hand_eye) {
+    const session::TruthHandEye& hand_eye = *g.truth.hand_eye;
+    AddMarkerFrames(s, g, cam, StillPhase{&hand_eye.stations, "handeye/", true, &hand_eye.T_world_pattern}, &messages,
+                    stats);
+  }
   if (!principal && s.heartbeat_interval_s > 0.0) {
     const int64_t interval_ns = std::max<int64_t>(1, std::llround(s.heartbeat_interval_s * 1e9));
     // Half a frame period off the frame clock, so that no heartbeat shares a capture time with a frame.
@@ -259,11 +293,39 @@ void AddBlobs(const Scenario& s, const session::Truth& truth, const session::Tru
   }
 }
 
+// The probe camera's noisy view of the standing pattern at every station that sees it whole.
+void AddHandEyePoints(const Scenario& s, const session::TruthHandEye& h, const session::TruthCamera& probe_camera,
+                      SimulatedFeatures* out) {
+  out->handeye_points.camera_id = probe_camera.id;
+  for (std::size_t i = 0; i < h.stations.size(); ++i) {
+    if (!h.probe_sees_pattern[i]) continue;
+    const session::TruthProbe& station = h.stations[i];
+    const std::optional<std::vector<Eigen::Vector2d>> points =
+        ObservePattern(probe_camera.intrinsics, station.T_world_probe, s.studio.pattern, h.T_world_pattern,
+                       s.calibration.max_view_angle_rad);
+    Rng rng = StreamRng(s.seed, "noise/handeye/probe/" + std::to_string(station.index));
+    session::HandEyeCapturePoints capture;
+    capture.index = station.index;
+    capture.sigma_px = s.noise.pattern_px;
+    for (std::size_t k = 0; k < points->size(); ++k) {
+      const Eigen::Vector2d& uv = (*points)[k];
+      const double x = uv.x() + s.noise.pattern_px * rng.Normal();
+      const double y = uv.y() + s.noise.pattern_px * rng.Normal();
+      capture.points.emplace_back(x, y);
+      capture.point_ids.push_back(static_cast<int>(k));
+    }
+    out->handeye_points.captures.push_back(std::move(capture));
+  }
+}
+
 }  // namespace
 
 Rigid3d RigPoseAt(const session::Truth& truth, int64_t t_ns, bool* moving) {
+  return RigPoseAt(truth.probes, t_ns, moving);
+}
+
+Rigid3d RigPoseAt(const std::vector<session::TruthProbe>& probes, int64_t t_ns, bool* moving) {
   *moving = false;
-  const std::vector<session::TruthProbe>& probes = truth.probes;
   // The first capture whose window begins after t: t lies in window i − 1 or in the transit before window i.
   const auto next = std::upper_bound(probes.begin(), probes.end(), t_ns,
                                      [](int64_t t, const session::TruthProbe& p) { return t < p.window_begin_ns; });
@@ -309,8 +371,25 @@ SimulatedFeatures SimulateFeatures(const Scenario& s, const GeneratedStudio& g, 
     }
     log.Add(probe.capture_timestamp_ns, std::move(record));
   }
+  if (g.truth.hand_eye) {
+    AddPhase(&log, t.hand_eye_begin_ns - kSimulatedLatencyNs, v1::PHASE_HAND_EYE, true);
+    AddPhase(&log, t.hand_eye_end_ns, v1::PHASE_HAND_EYE, false);
+    for (const session::TruthProbe& station : g.truth.hand_eye->stations) {
+      v1::SessionRecord record;
+      v1::ProbeCaptureEvent* event = record.mutable_probe_capture();
+      event->set_probe_index(static_cast<uint32_t>(station.index));
+      event->set_capture_timestamp_ns(station.capture_timestamp_ns);
+      event->set_purpose(v1::CAPTURE_HAND_EYE);
+      if (level == session::SimulationLevel::kImages) {
+        event->add_image_files(session::SessionPaths::RelativeHandEyeImage(station.index));
+      }
+      log.Add(station.capture_timestamp_ns, std::move(record));
+    }
+  }
   if (level == session::SimulationLevel::kFeatures && probe_camera != nullptr)
     AddBlobs(s, g.truth, *probe_camera, &out);
+  if (level == session::SimulationLevel::kFeatures && probe_camera != nullptr && g.truth.hand_eye)
+    AddHandEyePoints(s, *g.truth.hand_eye, *probe_camera, &out);
   out.records = log.TakeSorted();
   return out;
 }

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "common/session/handeye_files.h"
 #include "common/session/probe_files.h"
 #include "common/session/session_folder.h"
 #include "proto/lightcap/v1/session.pb.h"
@@ -31,6 +32,9 @@ struct SimulatedFeatures {
   std::vector<v1::SessionRecord> records;
   // Features level only (empty at images level, where the host detects the blobs in the images).
   session::ProbeBlobs blobs;
+  // Features level with a hand-eye phase: the probe camera's pattern points per station that sees the pattern
+  // (handeye/pattern_points.yaml).
+  session::HandEyePoints handeye_points;
   // Per probe, the lamp id of each blob in `blobs` (truth's blob_lamps).
   std::vector<std::vector<std::string>> blob_lamps;
   uint64_t feature_frames = 0;
@@ -51,8 +55,11 @@ SimulatedFeatures SimulateFeatures(const Scenario& scenario, const GeneratedStud
                                    session::SimulationLevel level,
                                    const std::vector<ProbeCaptureFiles>& capture_files = {});
 
-// The rig pose at true time t_ns: stationary inside capture i's window, smoothly interpolated (smoothstep in
-// time, slerp/lerp in pose) between consecutive windows. *moving says which. Clamped outside [first, last].
+// The rig pose at true time t_ns over the probing phase: stationary inside capture i's window, smoothly interpolated
+// (smoothstep in time, slerp/lerp in pose) between consecutive windows. *moving says which. Clamped outside [first,
+// last].
 Rigid3d RigPoseAt(const session::Truth& truth, int64_t t_ns, bool* moving);
+// The same over any still windows in time order (truth.probes, or the hand-eye stations).
+Rigid3d RigPoseAt(const std::vector<session::TruthProbe>& stills, int64_t t_ns, bool* moving);
 
 }  // namespace lightcap::sim

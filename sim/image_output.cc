@@ -99,8 +99,9 @@ void WriteImages(const Scenario& s, const GeneratedStudio& g, const session::Ses
     if (c.role == CameraRole::kWitness) witnesses.push_back(&c);
     if (c.role == CameraRole::kProbe) probe_camera = &c;
   }
-  const int total = static_cast<int>(pattern_cameras.size() * truth.views.size() +
-                                     witnesses.size() * truth.probes.size() + truth.probes.size());
+  const int total =
+      static_cast<int>(pattern_cameras.size() * truth.views.size() + witnesses.size() * truth.probes.size() +
+                       truth.probes.size() + (truth.hand_eye ? truth.hand_eye->stations.size() : 0));
   int done = 0;
   const auto step = [&](const char* stage) {
     ++done;
@@ -162,6 +163,25 @@ void WriteImages(const Scenario& s, const GeneratedStudio& g, const session::Ses
       files->push_back(planned.image_files[k]);
     }
     step("probe images");
+  }
+
+  if (truth.hand_eye && probe_camera != nullptr) {
+    // The probe's 8-bit view of the standing pattern at every station: the witness renderer through the fisheye's
+    // inverse model. The ray map at a 2 px step keeps memory at 12 bytes per 4 pixels; its bilinear error on this
+    // lens stays far below the detector's centroid noise (pixel_ray_map.h). Pixels past the image circle show the
+    // background (the renderer knows no field-of-view limit).
+    const PixelRayMap ray_map = PixelRayMap::Build(probe_camera->intrinsics, /*step_px=*/2);
+    WitnessSceneView scene;
+    scene.background.texture_seed = ImageSeed(s.seed, "background/handeye");
+    scene.pattern = PatternView{truth.pattern, truth.hand_eye->T_world_pattern};
+    for (const session::TruthProbe& station : truth.hand_eye->stations) {
+      const cv::Mat frame = RenderWitnessFrame(ray_map, station.T_world_probe, scene, s.noise.sensor.witness,
+                                               ImageSeed(s.seed, "handeye/" + std::to_string(station.index)));
+      const std::string rel = session::SessionPaths::RelativeHandEyeImage(station.index);
+      WritePng(paths.Resolve(rel), frame);
+      files->push_back(rel);
+      step("hand-eye images");
+    }
   }
 }
 

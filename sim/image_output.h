@@ -26,6 +26,7 @@ using ImageProgress = std::function<void(const char* stage, int done, int total)
 //   calib/images/<camera>/view_NNNN.png        every witness and principal camera, every view (BGR, sRGB)
 //   probes/witness/<camera>/capture_NNNN.png   every witness camera at every probe capture (rig markers)
 //   probes/probe_NNNN.hdr|.exr (+ _bK.png)     every probe: lamps as emitters of exact blob brightness
+//   handeye/capture_NNNN.png                   the probe's 8-bit view of the standing pattern at every station
 // Appends each written file (relative path) to *files. Seeds derive from scenario.seed per image, so output is
 // byte-identical for a seed. InputError when a file cannot be written.
 void WriteImages(const Scenario& scenario, const GeneratedStudio& generated, const session::SessionPaths& paths,

@@ -95,6 +95,35 @@ struct ProbingPlan {
   int min_witnesses = 2;
 };
 
+// Random hand-eye stations (docs/formats.md "Hand-eye", stations): probe camera centres in front of the
+// standing pattern's printed face, the optical axis towards the pattern's centre, tilted and rolled.
+struct HandEyeStationGenerator {
+  int count = 0;
+  double distance_min_m = 0.6;  // from the pattern's centre
+  double distance_max_m = 1.5;
+  double max_off_axis_rad = 35.0 * std::numbers::pi / 180.0;  // of the position, from the pattern's normal
+  double max_tilt_rad = 20.0 * std::numbers::pi / 180.0;      // of the optical axis, from the pattern's centre
+  uint64_t seed = 1;                                          // the layout's own seed (not changed by --seed)
+};
+
+// The hand-eye phase (docs/registration.md "Hand-eye calibration of T_rig_cam"): the pattern stands still, the
+// probe photographs it from stations, the rig still for window_s at each.
+struct HandEyePlan {
+  std::optional<Rigid3d> pattern_pose;  // T_world_pattern; nullopt = standing upright facing the most witnesses
+  std::optional<HandEyeStationGenerator> stations;
+  std::vector<Rigid3d> poses;  // explicit T_world_probe, after the generated ones
+  double window_s = 1.0;
+  double transit_s = 1.0;
+};
+
+// The error of the nominal T_rig_cam (studio.yaml) against the truth, like a CAD value's: a rotation of
+// rotation_rad about a fixed axis and a translation of translation_m along a fixed direction (deterministic,
+// independent of the seed; docs/formats.md "Top level").
+struct RigNominalError {
+  double rotation_rad = 0.0;
+  double translation_m = 0.0;
+};
+
 // A spot light as the scenario gives it; k1 from the beam angle is already resolved.
 struct ScenarioLamp {
   std::string id;
@@ -154,6 +183,8 @@ struct Scenario {
   std::vector<CameraPlacement> placements;
   CalibrationPlan calibration;
   std::optional<ProbingPlan> probing;
+  std::optional<HandEyePlan> hand_eye;
+  RigNominalError rig_nominal_error;
   std::vector<ScenarioLamp> lamps;
   NoiseSpec noise;
   ProbeExposure probe_exposure;

@@ -200,6 +200,49 @@ ProbingPlan ParseProbing(const YamlNode& node) {
   return plan;
 }
 
+HandEyeStationGenerator ParseHandEyeStations(const YamlNode& node) {
+  node.CheckKeys({"count", "distance_m", "max_off_axis_deg", "max_tilt_deg", "seed"});
+  HandEyeStationGenerator g;
+  g.count = node.Required("count").AsIntInRange(0, 10000);
+  if (const std::optional<YamlNode> d = node.Optional("distance_m")) {
+    const Eigen::Vector2d range = ReadVector2(*d);
+    if (!(range.x() > 0.0 && range.y() >= range.x())) d->Fail("expected [min, max] with 0 < min ≤ max");
+    g.distance_min_m = range.x();
+    g.distance_max_m = range.y();
+  }
+  if (const std::optional<YamlNode> a = node.Optional("max_off_axis_deg"))
+    g.max_off_axis_rad = a->AsDoubleInRange(0, 80) * kDegToRad;
+  if (const std::optional<YamlNode> t = node.Optional("max_tilt_deg"))
+    g.max_tilt_rad = t->AsDoubleInRange(0, 80) * kDegToRad;
+  if (const std::optional<YamlNode> seed = node.Optional("seed")) g.seed = ReadUint64(*seed);
+  return g;
+}
+
+HandEyePlan ParseHandEye(const YamlNode& node) {
+  node.CheckKeys({"pattern_pose", "stations", "poses", "window_s", "transit_s"});
+  HandEyePlan plan;
+  if (const std::optional<YamlNode> p = node.Optional("pattern_pose")) plan.pattern_pose = ParsePoseNode(*p);
+  if (const std::optional<YamlNode> g = node.Optional("stations")) plan.stations = ParseHandEyeStations(*g);
+  if (const std::optional<YamlNode> poses = node.Optional("poses")) {
+    for (const YamlNode& p : poses->Elements()) plan.poses.push_back(ParsePoseNode(p));
+  }
+  if (const std::optional<YamlNode> w = node.Optional("window_s")) plan.window_s = w->AsPositiveDouble();
+  if (const std::optional<YamlNode> t = node.Optional("transit_s")) plan.transit_s = NonNegative(*t);
+  if ((plan.stations ? plan.stations->count : 0) + static_cast<int>(plan.poses.size()) == 0) {
+    node.Fail("no station: give stations (a generator with count > 0) or poses");
+  }
+  return plan;
+}
+
+RigNominalError ParseRigNominalError(const YamlNode& node) {
+  node.CheckKeys({"rotation_deg", "translation_mm"});
+  RigNominalError e;
+  if (const std::optional<YamlNode> r = node.Optional("rotation_deg"))
+    e.rotation_rad = r->AsDoubleInRange(0, 90) * kDegToRad;
+  if (const std::optional<YamlNode> t = node.Optional("translation_mm")) e.translation_m = NonNegative(*t) * 1e-3;
+  return e;
+}
+
 ScenarioLamp ParseLamp(const YamlNode& node) {
   node.CheckKeys(
       {"id", "position_m", "direction", "aim_at_m", "k1", "k2", "peak_intensity", "beam_angle_deg", "radius_m"});
@@ -420,8 +463,8 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& file_nam
   const YamlNode root = doc.Root();
   session::CheckFormat(root, kScenarioFormat);
   root.CheckKeys({"format", "name", "seed", "start_time_ns", "fps", "heartbeat_interval_s", "studio", "witness_ring",
-                  "placements", "calibration", "probing", "lamps", "noise", "probe_exposure", "probe_environment",
-                  "radiometric_alpha_known", "probe_field_of_view_deg"});
+                  "placements", "calibration", "probing", "hand_eye", "rig_nominal_error", "lamps", "noise",
+                  "probe_exposure", "probe_environment", "radiometric_alpha_known", "probe_field_of_view_deg"});
   Scenario s;
   s.file_name = file_name;
   s.name = root.OptionalString("name", Stem(file_name));
@@ -440,6 +483,10 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& file_nam
   }
   if (const std::optional<YamlNode> c = root.Optional("calibration")) s.calibration = ParseCalibration(*c);
   if (const std::optional<YamlNode> p = root.Optional("probing")) s.probing = ParseProbing(*p);
+  if (const std::optional<YamlNode> h = root.Optional("hand_eye")) s.hand_eye = ParseHandEye(*h);
+  if (const std::optional<YamlNode> e = root.Optional("rig_nominal_error")) {
+    s.rig_nominal_error = ParseRigNominalError(*e);
+  }
   if (const std::optional<YamlNode> lamps = root.Optional("lamps")) {
     for (const YamlNode& l : lamps->Elements()) s.lamps.push_back(ParseLamp(l));
   }

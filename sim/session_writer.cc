@@ -3,6 +3,7 @@
 
 #include <algorithm>
 
+#include "common/session/handeye_files.h"
 #include "common/session/probe_files.h"
 #include "common/session/session_log.h"
 #include "common/session/truth.h"
@@ -101,6 +102,20 @@ SimulationSummary WriteSession(const Scenario& scenario, const SimulationOptions
   }
   session::WriteProbeCaptures(captures, paths.CapturesYaml());
   if (!images) session::WriteProbeBlobs(features.blobs, paths.BlobsYaml());
+
+  if (generated.truth.hand_eye) {
+    std::filesystem::create_directories(paths.HandEyeDir());
+    session::ProbeCaptures stations;
+    stations.camera_id = captures.camera_id;
+    for (const session::TruthProbe& p : generated.truth.hand_eye->stations) {
+      session::ProbeCapture capture;
+      capture.probe_index = p.index;
+      capture.capture_timestamp_ns = p.capture_timestamp_ns;
+      stations.captures.push_back(std::move(capture));
+    }
+    session::WriteProbeCaptures(stations, paths.HandEyeCapturesYaml());
+    if (!images) session::WriteHandEyePoints(features.handeye_points, paths.HandEyePointsYaml());
+  }
 
   std::filesystem::create_directories(paths.TruthDir());
   session::WriteTruth(generated.truth, paths.TruthYaml());

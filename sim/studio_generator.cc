@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "common/geometry/rotation.h"
@@ -139,19 +140,24 @@ Rigid3d DrawView(const Scenario& s, const ViewGenerator& g, const std::vector<co
   return best;
 }
 
+// Pattern-frame centre of the printed marks' bounding box.
+Eigen::Vector3d PatternCentre(const CalibrationPattern& pattern) {
+  const std::vector<Eigen::Vector3d> points = pattern.ObjectPoints();
+  Eigen::Vector3d lo = points.front(), hi = points.front();
+  for (const Eigen::Vector3d& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return 0.5 * (lo + hi);
+}
+
 std::vector<Rigid3d> MakeViews(const Scenario& s, const std::vector<session::TruthCamera>& cameras,
                                std::vector<std::string>* warnings) {
   std::vector<Rigid3d> views = s.calibration.views;
   if (s.calibration.generate && s.calibration.generate->count > 0) {
     const ViewGenerator& g = *s.calibration.generate;
     const std::vector<const session::TruthCamera*> pattern_cameras = PatternCameras(cameras);
-    const std::vector<Eigen::Vector3d> points = s.studio.pattern.ObjectPoints();
-    Eigen::Vector3d lo = points.front(), hi = points.front();
-    for (const Eigen::Vector3d& p : points) {
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-    const Eigen::Vector3d centre_pattern = 0.5 * (lo + hi);
+    const Eigen::Vector3d centre_pattern = PatternCentre(s.studio.pattern);
     Rng rng = StreamRng(g.seed, "generate/views");
     for (int k = 0; k < g.count; ++k) {
       const session::TruthCamera& target = *pattern_cameras[static_cast<std::size_t>(k) % pattern_cameras.size()];
@@ -242,6 +248,176 @@ void AddCoverageWarnings(const Scenario& s, const session::Truth& truth, std::ve
   }
 }
 
+// Witness cameras that see the whole pattern at T_world_pattern.
+std::vector<std::string> WitnessesSeeing(const Scenario& s, const std::vector<session::TruthCamera>& cameras,
+                                         const Rigid3d& T_world_pattern) {
+  std::vector<std::string> ids;
+  for (const session::TruthCamera& c : cameras) {
+    if (c.role == CameraRole::kWitness && ObservePattern(c.intrinsics, *c.T_world_cam, s.studio.pattern,
+                                                         T_world_pattern, s.calibration.max_view_angle_rad)) {
+      ids.push_back(c.id);
+    }
+  }
+  return ids;
+}
+
+// The hand-eye pattern standing upright (pattern y = world down, printed face horizontal towards `facing`),
+// its centre at `centre_world`.
+Rigid3d UprightPatternPose(const CalibrationPattern& pattern, const Eigen::Vector3d& centre_world,
+                           const Eigen::Vector3d& facing) {
+  Eigen::Matrix3d R;
+  R.col(1) = -Eigen::Vector3d::UnitZ();
+  R.col(2) = -facing;  // the printed face is the pattern's −z side
+  R.col(0) = R.col(1).cross(R.col(2));
+  const Eigen::Quaterniond q(R);
+  return Rigid3d(q, centre_world - q * PatternCentre(pattern));
+}
+
+// Default hand-eye pattern pose: upright at the set's centre (the witness ring's look-at point in x, y), its centre
+// 1.2 m high, facing the azimuth (of 72) from which the most witnesses see it whole (ties: the smallest azimuth).
+constexpr double kHandEyePatternHeightM = 1.2;
+constexpr int kHandEyeAzimuths = 72;
+
+Rigid3d DefaultHandEyePattern(const Scenario& s, const std::vector<session::TruthCamera>& cameras) {
+  const Eigen::Vector3d centre(s.witness_ring ? s.witness_ring->look_at_m.x() : 0.0,
+                               s.witness_ring ? s.witness_ring->look_at_m.y() : 0.0, kHandEyePatternHeightM);
+  Rigid3d best;
+  int best_seen = -1;
+  for (int k = 0; k < kHandEyeAzimuths; ++k) {
+    const double azimuth = 2.0 * std::numbers::pi * k / kHandEyeAzimuths;
+    const Rigid3d pose =
+        UprightPatternPose(s.studio.pattern, centre, Eigen::Vector3d(std::cos(azimuth), std::sin(azimuth), 0.0));
+    const int seen = static_cast<int>(WitnessesSeeing(s, cameras, pose).size());
+    if (seen > best_seen) {
+      best_seen = seen;
+      best = pose;
+    }
+  }
+  return best;
+}
+
+// Witness cameras that see ≥ kMinMarkersForRig markers of the rig at T_world_rig.
+std::vector<std::string> RigSeenBy(const Scenario& s, const std::vector<session::TruthCamera>& cameras,
+                                   const Rigid3d& T_world_rig) {
+  std::vector<std::string> ids;
+  for (const session::TruthCamera& cam : cameras) {
+    if (cam.role != CameraRole::kWitness) continue;
+    int markers = 0;
+    for (const RigMarker& m : s.studio.rig->markers) {
+      markers += ObserveMarker(cam.intrinsics, *cam.T_world_cam, T_world_rig * m.position_rig_m, m.diameter_m) ? 1 : 0;
+    }
+    if (markers >= kMinMarkersForRig) ids.push_back(cam.id);
+  }
+  return ids;
+}
+
+// Whether the probe camera at T_world_probe sees the whole pattern inside its image circle.
+bool ProbeSeesPattern(const Scenario& s, const session::TruthCamera& probe, const Rigid3d& T_world_probe,
+                      const Rigid3d& T_world_pattern) {
+  if (!ObservePattern(probe.intrinsics, T_world_probe, s.studio.pattern, T_world_pattern,
+                      s.calibration.max_view_angle_rad)) {
+    return false;
+  }
+  const Rigid3d T_probe_pattern = T_world_probe.Inverse() * T_world_pattern;
+  for (const Eigen::Vector3d& p : s.studio.pattern.ObjectPoints()) {
+    const Eigen::Vector3d p_cam = T_probe_pattern * p;
+    if (std::atan2(p_cam.head<2>().norm(), p_cam.z()) > s.probe_max_field_angle_rad) return false;
+  }
+  return true;
+}
+
+// Draws per generated hand-eye station before settling for the best candidate.
+constexpr int kMaxStationDraws = 200;
+// A station's probe camera must stay this far above the floor (metres).
+constexpr double kMinStationHeightM = 0.3;
+
+// Generated then explicit T_world_probe of the hand-eye stations (docs/formats.md "Hand-eye").
+std::vector<Rigid3d> MakeStations(const Scenario& s, const std::vector<session::TruthCamera>& cameras,
+                                  const session::TruthCamera& probe, const Rigid3d& T_world_pattern,
+                                  std::vector<std::string>* warnings) {
+  const HandEyePlan& plan = *s.hand_eye;
+  std::vector<Rigid3d> poses;
+  if (plan.stations && plan.stations->count > 0) {
+    const HandEyeStationGenerator& g = *plan.stations;
+    const int min_witnesses = s.probing ? s.probing->min_witnesses : 2;
+    const Eigen::Vector3d centre = T_world_pattern * PatternCentre(s.studio.pattern);
+    const Eigen::Vector3d normal = T_world_pattern.rotation * CalibrationPattern::PrintedFaceNormal();
+    const Rigid3d T_cam_rig = ToRigid3d(*s.studio.rig->T_rig_cam).Inverse();
+    Rng rng = StreamRng(g.seed, "generate/hand_eye");
+    for (int k = 0; k < g.count; ++k) {
+      Rigid3d best;
+      int best_score = -1;
+      for (int draw = 0; draw < kMaxStationDraws; ++draw) {
+        const double distance = UniformIn(rng, g.distance_min_m, g.distance_max_m);
+        const Eigen::Vector3d off_axis =
+            Eigen::AngleAxisd(UniformIn(rng, 0.0, 2.0 * std::numbers::pi), normal) * normal.unitOrthogonal();
+        const Eigen::Vector3d direction = Eigen::AngleAxisd(UniformIn(rng, 0.0, g.max_off_axis_rad), off_axis) * normal;
+        const Eigen::Vector3d position = centre + distance * direction;
+        const Eigen::Vector3d to_pattern = (centre - position).normalized();
+        const Eigen::Vector3d tilt_axis =
+            Eigen::AngleAxisd(UniformIn(rng, 0.0, 2.0 * std::numbers::pi), to_pattern) * to_pattern.unitOrthogonal();
+        const Eigen::Vector3d axis = Eigen::AngleAxisd(UniformIn(rng, 0.0, g.max_tilt_rad), tilt_axis) * to_pattern;
+        const double roll = UniformIn(rng, 0.0, 2.0 * std::numbers::pi);
+        if (position.z() < kMinStationHeightM || axis.head<2>().norm() < 1e-3) continue;
+        const Rigid3d T_world_probe = LookAtPose(position, position + axis, roll);
+        const bool sees = ProbeSeesPattern(s, probe, T_world_probe, T_world_pattern);
+        const int witnesses = static_cast<int>(RigSeenBy(s, cameras, T_world_probe * T_cam_rig).size());
+        if (sees && witnesses >= min_witnesses) {
+          best = T_world_probe;
+          best_score = std::numeric_limits<int>::max();
+          break;
+        }
+        const int score = (sees ? 1000 : 0) + witnesses;
+        if (score > best_score) {
+          best_score = score;
+          best = T_world_probe;
+        }
+      }
+      if (best_score != std::numeric_limits<int>::max()) {
+        warnings->push_back("generated hand-eye station " + std::to_string(k) + ": no draw had the whole pattern in " +
+                            "the probe's view and the rig seen by " + std::to_string(min_witnesses) +
+                            " witness cameras; kept the best (check hand_eye.stations against the cameras)");
+      }
+      poses.push_back(best);
+    }
+  }
+  poses.insert(poses.end(), plan.poses.begin(), plan.poses.end());
+  return poses;
+}
+
+void AddHandEye(const Scenario& s, GeneratedStudio* g) {
+  session::Truth& truth = g->truth;
+  const session::TruthCamera* probe = nullptr;
+  for (const session::TruthCamera& c : truth.cameras) {
+    if (c.role == CameraRole::kProbe) probe = &c;
+  }
+  session::TruthHandEye h;
+  h.T_world_pattern = s.hand_eye->pattern_pose ? *s.hand_eye->pattern_pose : DefaultHandEyePattern(s, truth.cameras);
+  h.pattern_seen_by = WitnessesSeeing(s, truth.cameras, h.T_world_pattern);
+  if (h.pattern_seen_by.empty()) {
+    g->warnings.push_back("hand-eye pattern: no witness camera sees it whole (the phase cannot calibrate T_rig_cam)");
+  }
+  const std::vector<Rigid3d> poses = MakeStations(s, truth.cameras, *probe, h.T_world_pattern, &g->warnings);
+  const Timeline& t = g->timeline;
+  h.begin_ns = t.hand_eye_begin_ns;
+  h.end_ns = t.hand_eye_end_ns;
+  const double step_s = s.hand_eye->window_s + s.hand_eye->transit_s;
+  const Rigid3d T_cam_rig = truth.T_rig_cam.Inverse();
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    session::TruthProbe station;
+    station.index = static_cast<int>(i);
+    station.window_begin_ns = t.hand_eye_begin_ns + Seconds(static_cast<double>(i) * step_s);
+    station.window_end_ns = station.window_begin_ns + Seconds(s.hand_eye->window_s);
+    station.capture_timestamp_ns = station.window_begin_ns + Seconds(0.5 * s.hand_eye->window_s);
+    station.T_world_probe = poses[i];
+    station.T_world_rig = poses[i] * T_cam_rig;
+    station.rig_seen_by = RigSeenBy(s, truth.cameras, station.T_world_rig);
+    h.probe_sees_pattern.push_back(ProbeSeesPattern(s, *probe, station.T_world_probe, h.T_world_pattern));
+    h.stations.push_back(std::move(station));
+  }
+  truth.hand_eye = std::move(h);
+}
+
 }  // namespace
 
 Rigid3d LookAtPose(const Eigen::Vector3d& position, const Eigen::Vector3d& look_at, double roll_rad) {
@@ -255,7 +431,7 @@ Rigid3d LookAtPose(const Eigen::Vector3d& position, const Eigen::Vector3d& look_
                  position);
 }
 
-Timeline MakeTimeline(const Scenario& s, int num_views, int num_probes) {
+Timeline MakeTimeline(const Scenario& s, int num_views, int num_probes, int num_stations) {
   Timeline t;
   t.start_ns = s.start_time_ns;
   t.frame_period_ns = std::llround(1e9 / s.fps);
@@ -271,6 +447,13 @@ Timeline MakeTimeline(const Scenario& s, int num_views, int num_probes) {
     t.probing_end_ns = t.probing_begin_ns + Seconds((num_probes - 1) * step_s + s.probing->window_s) + kNsPerSecond / 2;
   }
   t.end_ns = s.probing ? t.probing_end_ns : t.calibration_end_ns;
+  if (s.hand_eye) {
+    t.hand_eye_begin_ns = t.end_ns + kNsPerSecond;
+    const double step_s = s.hand_eye->window_s + s.hand_eye->transit_s;
+    t.hand_eye_end_ns = t.hand_eye_begin_ns + kNsPerSecond / 2;
+    if (num_stations > 0) t.hand_eye_end_ns += Seconds((num_stations - 1) * step_s + s.hand_eye->window_s);
+    t.end_ns = t.hand_eye_end_ns;
+  }
   return t;
 }
 
@@ -288,7 +471,10 @@ GeneratedStudio GenerateStudio(const Scenario& s) {
 
   const std::vector<Rigid3d> views = MakeViews(s, truth.cameras, &g.warnings);
   const std::vector<Rigid3d> probes = MakeProbePoses(s);
-  g.timeline = MakeTimeline(s, static_cast<int>(views.size()), static_cast<int>(probes.size()));
+  const int stations =
+      s.hand_eye ? (s.hand_eye->stations ? s.hand_eye->stations->count : 0) + static_cast<int>(s.hand_eye->poses.size())
+                 : 0;
+  g.timeline = MakeTimeline(s, static_cast<int>(views.size()), static_cast<int>(probes.size()), stations);
 
   const std::vector<const session::TruthCamera*> pattern_cameras = PatternCameras(truth.cameras);
   for (std::size_t k = 0; k < views.size(); ++k) {
@@ -315,15 +501,7 @@ GeneratedStudio GenerateStudio(const Scenario& s) {
     p.capture_timestamp_ns = p.window_begin_ns + Seconds(0.5 * s.probing->window_s);
     p.T_world_probe = probes[i];
     p.T_world_rig = p.T_world_probe * T_cam_rig;
-    for (const session::TruthCamera& cam : truth.cameras) {
-      if (cam.role != CameraRole::kWitness) continue;
-      int markers = 0;
-      for (const RigMarker& m : s.studio.rig->markers) {
-        markers +=
-            ObserveMarker(cam.intrinsics, *cam.T_world_cam, p.T_world_rig * m.position_rig_m, m.diameter_m) ? 1 : 0;
-      }
-      if (markers >= kMinMarkersForRig) p.rig_seen_by.push_back(cam.id);
-    }
+    p.rig_seen_by = RigSeenBy(s, truth.cameras, p.T_world_rig);
     for (const session::TruthLamp& lamp : truth.lamps) {
       if (ObserveLamp(probe_camera->intrinsics, p.T_world_probe, lamp, truth.radiometric_alpha,
                       s.probe_max_field_angle_rad)) {
@@ -332,6 +510,7 @@ GeneratedStudio GenerateStudio(const Scenario& s) {
     }
     truth.probes.push_back(std::move(p));
   }
+  if (s.hand_eye) AddHandEye(s, &g);
   AddCoverageWarnings(s, truth, &g.warnings);
   return g;
 }
@@ -352,6 +531,14 @@ Studio HostStudio(const Scenario& s, const session::Truth& truth) {
   studio.pattern = s.studio.pattern;
   Rig rig = *s.studio.rig;
   Rigid3d nominal = truth.T_rig_cam;
+  // A fixed direction of the CAD error (not drawn: the same nominal value for every seed), rotation about the
+  // probe camera's axis (1, 2, 3)/√14, translation along (2, −1, 2)/3 in the rig frame.
+  const RigNominalError& cad = s.rig_nominal_error;
+  if (cad.rotation_rad > 0.0 || cad.translation_m > 0.0) {
+    nominal =
+        Rigid3d(nominal.rotation * AngleAxisToQuaternion(cad.rotation_rad * Eigen::Vector3d(1, 2, 3).normalized()),
+                nominal.translation + cad.translation_m * Eigen::Vector3d(2, -1, 2) / 3.0);
+  }
   const double sigma_r = s.noise.T_rig_cam_rotation_rad;
   const double sigma_t = s.noise.T_rig_cam_translation_m;
   if (sigma_r > 0.0 || sigma_t > 0.0) {

@@ -31,18 +31,23 @@ struct Timeline {
   int64_t calibration_end_ns = 0;    // one view interval after the last view
   int64_t probing_begin_ns = 0;      // 1 s after the calibration ends = the first window's begin
   int64_t probing_end_ns = 0;        // 0.5 s after the last window's end (= probing_begin_ns without probes)
-  int64_t end_ns = 0;                // the last event of the session
+  // Hand-eye phase (scenarios with hand_eye): begins 1 s after the probing (or, without probing, the calibration)
+  // ends = the first station window's begin; ends 0.5 s after the last station window's end.
+  int64_t hand_eye_begin_ns = 0;
+  int64_t hand_eye_end_ns = 0;
+  int64_t end_ns = 0;  // the last event of the session
 
   int64_t FrameTime(int64_t frame) const { return start_ns + frame * frame_period_ns; }
 };
 
-Timeline MakeTimeline(const Scenario& scenario, int num_views, int num_probes);
+Timeline MakeTimeline(const Scenario& scenario, int num_views, int num_probes, int num_stations = 0);
 
 struct GeneratedStudio {
   session::Truth truth;
   Timeline timeline;
   // One line each: a camera that sees few or no views or not the floor view, a capture whose rig few witnesses
-  // see, a lamp fewer than 2 probes see, a generated view that no draw could make visible to enough cameras.
+  // see, a lamp fewer than 2 probes see, a generated view that no draw could make visible to enough cameras,
+  // a hand-eye pattern no witness sees, a hand-eye station the probe or the witnesses cannot use.
   std::vector<std::string> warnings;
 };
 
@@ -52,8 +57,8 @@ GeneratedStudio GenerateStudio(const Scenario& scenario);
 
 // The studio as the host knows it before calibration (the session's studio.yaml, docs/formats.md): ids, roles,
 // models, image sizes, unit ids; the probe camera's params; pattern; rig with the nominal T_rig_cam (true
-// T_rig_cam with the scenario's T_rig_cam error, drawn from Scenario::seed, and its σ when non-zero); α when
-// scenario.radiometric_alpha_known. Passes FindStudioProblem.
+// T_rig_cam with the scenario's fixed rig_nominal_error, then the noise T_rig_cam error drawn from
+// Scenario::seed, and its σ when non-zero); α when scenario.radiometric_alpha_known. Passes FindStudioProblem.
 Studio HostStudio(const Scenario& scenario, const session::Truth& truth);
 
 // The pose of a camera at `position` looking at `look_at` (camera z towards it), image x horizontal (roll 0),

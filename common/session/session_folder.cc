@@ -36,6 +36,10 @@ std::string SessionPaths::RelativeWitnessCapture(std::string_view camera_id, int
   return "probes/witness/" + std::string(camera_id) + "/capture_" + IndexText(probe_index) + ".png";
 }
 
+std::string SessionPaths::RelativeHandEyeImage(int station_index) {
+  return "handeye/capture_" + IndexText(station_index) + ".png";
+}
+
 std::string_view SimulationLevelName(SimulationLevel level) {
   return level == SimulationLevel::kFeatures ? "features" : "images";
 }

@@ -47,6 +47,12 @@ class SessionPaths {
   static std::string RelativeProbeBracket(int probe_index, int bracket_index);
   static std::string RelativeWitnessCapture(std::string_view camera_id, int probe_index);
   std::filesystem::path Resolve(std::string_view relative) const { return root_ / std::filesystem::path(relative); }
+  // handeye/: the hand-eye phase's station list (captures.yaml, the probes/captures.yaml format), the probe's
+  // pattern points (pattern_points.yaml, simulated features level) or images handeye/capture_NNNN.png.
+  std::filesystem::path HandEyeDir() const { return root_ / "handeye"; }
+  std::filesystem::path HandEyeCapturesYaml() const { return HandEyeDir() / "captures.yaml"; }
+  std::filesystem::path HandEyePointsYaml() const { return HandEyeDir() / "pattern_points.yaml"; }
+  static std::string RelativeHandEyeImage(int station_index);
   std::filesystem::path TruthDir() const { return root_ / "truth"; }
   std::filesystem::path TruthYaml() const { return TruthDir() / "truth.yaml"; }
   std::filesystem::path OutDir() const { return root_ / "out"; }

@@ -45,9 +45,14 @@ TruthView ParseView(const YamlNode& node, int expected_index) {
   return view;
 }
 
-TruthProbe ParseProbe(const YamlNode& node, int expected_index) {
-  node.CheckKeys({"index", "capture_timestamp_ns", "window_begin_ns", "window_end_ns", "T_world_rig", "T_world_probe",
-                  "rig_seen_by", "lamps_seen", "blob_lamps"});
+TruthProbe ParseProbe(const YamlNode& node, int expected_index, bool station = false) {
+  if (station) {
+    node.CheckKeys({"index", "capture_timestamp_ns", "window_begin_ns", "window_end_ns", "T_world_rig", "T_world_probe",
+                    "rig_seen_by", "probe_sees_pattern"});
+  } else {
+    node.CheckKeys({"index", "capture_timestamp_ns", "window_begin_ns", "window_end_ns", "T_world_rig", "T_world_probe",
+                    "rig_seen_by", "lamps_seen", "blob_lamps"});
+  }
   TruthProbe probe;
   const YamlNode index = node.Required("index");
   probe.index = index.AsInt();
@@ -61,6 +66,33 @@ TruthProbe ParseProbe(const YamlNode& node, int expected_index) {
   if (const std::optional<YamlNode> v = node.Optional("lamps_seen")) probe.lamps_seen = ReadStrings(*v);
   if (const std::optional<YamlNode> v = node.Optional("blob_lamps")) probe.blob_lamps = ReadStrings(*v);
   return probe;
+}
+
+TruthHandEye ParseHandEye(const YamlNode& node) {
+  node.CheckKeys({"begin_ns", "end_ns", "T_world_pattern", "pattern_seen_by", "stations"});
+  TruthHandEye h;
+  h.begin_ns = ReadInt64(node.Required("begin_ns"));
+  h.end_ns = ReadInt64(node.Required("end_ns"));
+  h.T_world_pattern = ParsePoseNode(node.Required("T_world_pattern"));
+  if (const std::optional<YamlNode> v = node.Optional("pattern_seen_by")) h.pattern_seen_by = ReadStrings(*v);
+  for (const YamlNode& s : node.Required("stations").Elements()) {
+    h.stations.push_back(ParseProbe(s, static_cast<int>(h.stations.size()), /*station=*/true));
+    h.probe_sees_pattern.push_back(s.Required("probe_sees_pattern").AsBool());
+  }
+  return h;
+}
+
+// The fields a probe capture and a hand-eye station share, as a list entry indented by `indent` spaces.
+std::string StationYaml(const TruthProbe& p, int indent) {
+  const std::string field = Indent(indent + 2);
+  std::string out = Indent(indent) + "- index: " + std::to_string(p.index) + "\n";
+  out += field + "capture_timestamp_ns: " + std::to_string(p.capture_timestamp_ns) + "\n";
+  out += field + "window_begin_ns: " + std::to_string(p.window_begin_ns) + "\n";
+  out += field + "window_end_ns: " + std::to_string(p.window_end_ns) + "\n";
+  out += field + "T_world_rig: " + YamlPose(p.T_world_rig) + "\n";
+  out += field + "T_world_probe: " + YamlPose(p.T_world_probe) + "\n";
+  out += field + "rig_seen_by: " + YamlIdList(p.rig_seen_by) + "\n";
+  return out;
 }
 
 TruthLamp ParseLamp(const YamlNode& node) {
@@ -141,13 +173,7 @@ std::string TruthToYaml(const Truth& truth) {
   }
   out += truth.probes.empty() ? "probes: []\n" : "probes:\n";
   for (const TruthProbe& p : truth.probes) {
-    out += "  - index: " + std::to_string(p.index) + "\n";
-    out += "    capture_timestamp_ns: " + std::to_string(p.capture_timestamp_ns) + "\n";
-    out += "    window_begin_ns: " + std::to_string(p.window_begin_ns) + "\n";
-    out += "    window_end_ns: " + std::to_string(p.window_end_ns) + "\n";
-    out += "    T_world_rig: " + YamlPose(p.T_world_rig) + "\n";
-    out += "    T_world_probe: " + YamlPose(p.T_world_probe) + "\n";
-    out += "    rig_seen_by: " + YamlIdList(p.rig_seen_by) + "\n";
+    out += StationYaml(p, 2);
     out += "    lamps_seen: " + YamlIdList(p.lamps_seen) + "\n";
     if (!p.blob_lamps.empty()) out += "    blob_lamps: " + YamlIdList(p.blob_lamps) + "\n";
   }
@@ -162,6 +188,20 @@ std::string TruthToYaml(const Truth& truth) {
     out += Indent(4) + "beam_angle_deg: " + YamlNumber(l.BeamAngleRad() * kRadToDeg) + "\n";
     out += Indent(4) + "radius_m: " + YamlNumber(l.radius_m) + "\n";
   }
+  if (truth.hand_eye) {
+    const TruthHandEye& h = *truth.hand_eye;
+    out += "hand_eye:\n";
+    out += "  begin_ns: " + std::to_string(h.begin_ns) + "\n";
+    out += "  end_ns: " + std::to_string(h.end_ns) + "\n";
+    out += "  T_world_pattern: " + YamlPose(h.T_world_pattern) + "\n";
+    out += "  pattern_seen_by: " + YamlIdList(h.pattern_seen_by) + "\n";
+    out += h.stations.empty() ? "  stations: []\n" : "  stations:\n";
+    for (std::size_t i = 0; i < h.stations.size(); ++i) {
+      out += StationYaml(h.stations[i], 4);
+      const bool sees = i < h.probe_sees_pattern.size() && h.probe_sees_pattern[i];
+      out += std::string("      probe_sees_pattern: ") + (sees ? "true" : "false") + "\n";
+    }
+  }
   return out;
 }
 
@@ -170,7 +210,7 @@ Truth ParseTruth(const std::string& yaml_text, const std::string& file_name_for_
   const YamlNode root = doc.Root();
   CheckFormat(root, kTruthFormat);
   root.CheckKeys({"format", "scenario", "seed", "cameras", "pattern", "T_rig_cam", "radiometric_alpha",
-                  "calibration_views", "probes", "lamps"});
+                  "calibration_views", "probes", "lamps", "hand_eye"});
   Truth truth;
   truth.scenario = root.OptionalString("scenario", "");
   truth.seed = ReadUint64(root.Required("seed"));
@@ -189,6 +229,7 @@ Truth ParseTruth(const std::string& yaml_text, const std::string& file_name_for_
   if (const std::optional<YamlNode> lamps = root.Optional("lamps")) {
     for (const YamlNode& l : lamps->Elements()) truth.lamps.push_back(ParseLamp(l));
   }
+  if (const std::optional<YamlNode> h = root.Optional("hand_eye")) truth.hand_eye = ParseHandEye(*h);
   return truth;
 }
 

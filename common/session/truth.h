@@ -52,6 +52,18 @@ struct TruthProbe {
   std::vector<std::string> blob_lamps;   // features level: lamp id of each blob of blobs.yaml, in its order
 };
 
+// The hand-eye phase (docs/registration.md "Hand-eye calibration of T_rig_cam"): the pattern standing still and
+// the probe's stations. A station is written like a probe capture (TruthProbe) without lamps_seen/blob_lamps.
+struct TruthHandEye {
+  int64_t begin_ns = 0;  // PHASE_HAND_EYE begin and end (host clock)
+  int64_t end_ns = 0;
+  Rigid3d T_world_pattern;
+  std::vector<std::string> pattern_seen_by;  // witness cameras that see the whole pattern
+  std::vector<TruthProbe> stations;          // index = station index of handeye/captures.yaml
+  // Per station, whether the probe camera sees the whole pattern (the stations' `probe_sees_pattern`).
+  std::vector<bool> probe_sees_pattern;
+};
+
 // A spot light (DESIGN §2.5): I(φ) = k1·φ² + k2 for φ < φ0 = √(−k2/k1), 0 beyond; φ = ∠(direction, P − L).
 struct TruthLamp {
   std::string id;
@@ -81,6 +93,7 @@ struct Truth {
   std::vector<TruthView> views;
   std::vector<TruthProbe> probes;
   std::vector<TruthLamp> lamps;
+  std::optional<TruthHandEye> hand_eye;  // scenarios with a hand_eye section
 
   const TruthCamera* FindCamera(std::string_view id) const;  // nullptr when absent
   const TruthLamp* FindLamp(std::string_view id) const;      // nullptr when absent

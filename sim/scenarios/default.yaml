@@ -88,6 +88,16 @@ probing:
     max_tilt_deg: 10
     seed: 1
 
+# Hand-eye calibration of T_rig_cam: the pattern stands upright facing the most witnesses, the probe photographs
+# it from 8 stations 0.6-1.5 m in front of it (docs/registration.md "Hand-eye calibration of T_rig_cam").
+hand_eye:
+  window_s: 1.0
+  transit_s: 1.0
+  stations: {count: 8, distance_m: [0.6, 1.5], max_off_axis_deg: 35, max_tilt_deg: 20, seed: 1}
+
+# studio.yaml's T_rig_cam is the CAD value: 0.5 deg and 3 mm off the truth.
+rig_nominal_error: {rotation_deg: 0.5, translation_mm: 3}
+
 # Tungsten Fresnel spots (radius 10 cm) between 1.8 m and 3.9 m, aimed into the set.
 lamps:
   - {id: key, position_m: [2.8, -2.2, 3.6], aim_at_m: [0, 0, 1.0], peak_intensity: 2000, beam_angle_deg: 50, radius_m: 0.1}

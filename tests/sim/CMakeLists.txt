@@ -1,6 +1,6 @@
 # Tests of the simulator (sim/, not sim/render/): scenarios, features against OpenCV, sessions, the CLI.
 lightcap_add_test(sim_test
-  SOURCES scenario_test.cc features_test.cc session_test.cc
+  SOURCES scenario_test.cc features_test.cc session_test.cc handeye_test.cc
   DEPS lightcap::sim opencv_calib3d opencv_imgcodecs)
 if(TARGET lightcap)
   # The CLI test runs the built `lightcap` binary.

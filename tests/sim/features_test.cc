@@ -6,8 +6,6 @@
 
 #include <opencv2/calib3d.hpp>
 
-#include <unistd.h>
-
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -50,14 +48,7 @@ void RvecTvec(const Rigid3d& T_cam_x, cv::Mat* rvec, cv::Mat* tvec) {
 class NoiseFreeSession : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    Scenario s = LoadScenario(testing::DefaultScenarioPath());
-    testing::SwitchOffNoise(&s);
-    // One folder per process: ctest runs every test of this suite as its own process, in parallel.
-    dir_ = new std::filesystem::path(std::filesystem::temp_directory_path() /
-                                     ("lightcap-test-sim-noise-free-" + std::to_string(::getpid())));
-    SimulationOptions options;
-    options.replace_existing = true;
-    WriteSession(s, options, *dir_);
+    dir_ = new std::filesystem::path(testing::WriteNoiseFreeDefaultSession("lightcap-test-sim-noise-free-"));
   }
   static void TearDownTestSuite() {
     std::filesystem::remove_all(*dir_);
@@ -76,8 +67,10 @@ TEST_F(NoiseFreeSession, PatternPointsEqualOpenCvProjectPoints) {
   std::map<std::string, int> detections;
   session::SessionLogReader reader(Paths());
   v1::SessionRecord record;
+  bool hand_eye = false;  // the standing pattern of the hand-eye phase: tests/sim/handeye_test.cc
   while (reader.Next(&record)) {
-    if (!record.has_envelope()) continue;
+    if (record.has_phase() && record.phase().phase() == v1::PHASE_HAND_EYE) hand_eye = record.phase().begin();
+    if (!record.has_envelope() || hand_eye) continue;
     const v1::Envelope& e = record.envelope();
     if (e.has_hello()) camera_of_unit[e.header().unit_id()] = e.hello().camera_id();
     if (!e.has_features() || !e.features().has_pattern()) continue;

@@ -75,8 +75,8 @@ TEST(ScenarioErrors, UnknownKey) {
   EXPECT_EQ(ParseError(text), At(text, "nosie:") +
                                   "nosie: unknown field 'nosie' (did you mean 'noise'? known: format, name, seed, "
                                   "start_time_ns, fps, heartbeat_interval_s, studio, witness_ring, placements, "
-                                  "calibration, probing, lamps, noise, probe_exposure, probe_environment, "
-                                  "radiometric_alpha_known, probe_field_of_view_deg)");
+                                  "calibration, probing, hand_eye, rig_nominal_error, lamps, noise, probe_exposure, "
+                                  "probe_environment, radiometric_alpha_known, probe_field_of_view_deg)");
 }
 
 TEST(ScenarioErrors, WrongType) {

@@ -61,7 +61,8 @@ TEST(SimulatedSession, SameSeedGivesByteIdenticalFolders) {
   std::vector<std::string> names;
   for (const auto& [name, bytes] : a) names.push_back(name);
   EXPECT_EQ(names, summary.files);
-  EXPECT_EQ(names, (std::vector<std::string>{"log/features.lclog", "probes/blobs.yaml", "probes/captures.yaml",
+  EXPECT_EQ(names, (std::vector<std::string>{"handeye/captures.yaml", "handeye/pattern_points.yaml",
+                                             "log/features.lclog", "probes/blobs.yaml", "probes/captures.yaml",
                                              "session.yaml", "studio.yaml", "truth/truth.yaml"}));
   EXPECT_TRUE(std::filesystem::is_directory(dir / "a" / "out"));
   EXPECT_TRUE(summary.warnings.empty());
@@ -121,7 +122,7 @@ TEST(SimulatedSession, LogReadsBackWithGaplessSequencesAndIncreasingTimes) {
     EXPECT_GE(record.host_timestamp_ns(), last_host_ns);
     last_host_ns = record.host_timestamp_ns();
     if (record.has_phase()) phases.emplace_back(record.phase().phase(), record.phase().begin());
-    if (record.has_probe_capture()) {
+    if (record.has_probe_capture() && record.probe_capture().purpose() == v1::CAPTURE_LIGHTS) {
       EXPECT_EQ(record.probe_capture().probe_index(), captures.size());
       captures.push_back(record.probe_capture().capture_timestamp_ns());
     }
@@ -147,7 +148,9 @@ TEST(SimulatedSession, LogReadsBackWithGaplessSequencesAndIncreasingTimes) {
   EXPECT_EQ(phases, (std::vector<std::pair<v1::Phase, bool>>{{v1::PHASE_CALIBRATION, true},
                                                              {v1::PHASE_CALIBRATION, false},
                                                              {v1::PHASE_PROBING, true},
-                                                             {v1::PHASE_PROBING, false}}));
+                                                             {v1::PHASE_PROBING, false},
+                                                             {v1::PHASE_HAND_EYE, true},
+                                                             {v1::PHASE_HAND_EYE, false}}));
   const session::ProbeCaptures index = session::ReadProbeCaptures(dir / "probes" / "captures.yaml");
   ASSERT_EQ(index.captures.size(), captures.size());
   for (std::size_t i = 0; i < captures.size(); ++i) EXPECT_EQ(index.captures[i].capture_timestamp_ns, captures[i]);

@@ -1,11 +1,14 @@
 // Shared by the simulator tests: a small scenario (fast at both levels), noise switches, error capture.
 #pragma once
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <string>
 
 #include "common/base/error.h"
 #include "sim/scenario.h"
+#include "sim/session_writer.h"
 #include "tests/testing/test_support.h"
 
 namespace lightcap::sim::testing {
@@ -65,6 +68,18 @@ inline std::filesystem::path DefaultScenarioPath() {
 
 // Every measurement σ, dropout and clock offset 0 (sensor noise of the images level too).
 inline void SwitchOffNoise(Scenario* s) { s->noise = NoiseSpec{0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, {}}; }
+
+// The default scenario with every noise off, written to <temp>/<prefix><pid> (one folder per process: ctest runs
+// every test of a suite as its own process, in parallel). The caller removes it.
+inline std::filesystem::path WriteNoiseFreeDefaultSession(const std::string& prefix) {
+  Scenario s = LoadScenario(DefaultScenarioPath());
+  SwitchOffNoise(&s);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / (prefix + std::to_string(::getpid()));
+  SimulationOptions options;
+  options.replace_existing = true;
+  WriteSession(s, options, dir);
+  return dir;
+}
 
 using lightcap::testing::ErrorOf;
 

@@ -152,6 +152,7 @@ TEST(SimulatedStudio, ImagesLevelPrincipalDetectedWhereTruthSeesIt) {
   sim::Scenario scenario = DefaultScenario();
   scenario.calibration.generate->count = 16;
   scenario.probing->path->count = 1;
+  scenario.hand_eye.reset();  // its fisheye images are another test's (tests/host/register)
   const SimRun run = RunStudio(scenario, "images", session::SimulationLevel::kImages);
   ASSERT_TRUE(run.result.usable) << run.result.problem;
   EXPECT_EQ(run.result.summary.rejected.size(), 0u);

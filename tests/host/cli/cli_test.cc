@@ -131,5 +131,37 @@ TEST(Cli, LogDumpPrintsRecordsAndASummaryAndFlagsATornTail) {
   EXPECT_NE(r.out.find("2 records, 0 corrupt, torn tail"), std::string::npos) << r.out;
 }
 
+// lightcap register on a simulated session: without a calibration it is bad input (exit 2, one line naming the
+// file); after lightcap calibrate every probe registers (exit 0), probe_poses.yaml and the report are written, and
+// a --window that takes in the rig's transits fails every probe (exit 1, one stderr line per probe naming it).
+TEST(Cli, RegisterASimulatedSession) {
+  const std::filesystem::path dir = testing::ScratchDir() / "session";
+  const std::string scenario = (testing::SourceDir() / "sim" / "scenarios" / "default.yaml").string();
+  RunResult r = RunCli("simulate " + scenario + " --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunCli("register " + dir.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(CountLines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("out/calibration.yaml: no calibration (run lightcap calibrate"), std::string::npos) << r.err;
+  r = RunCli("calibrate " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunCli("register " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("registered 30 of 30 probes (0 failed) with 6 witness cameras, T_rig_cam from studio"),
+            std::string::npos)
+      << r.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "probe_poses.yaml"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "registration_report" / "positions.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "registration_report" / "residuals.png"));
+  r = RunCli("register " + dir.string() + " --window 2 --out " + (dir / "moving").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("lightcap: probe 12: the rig moved "), std::string::npos) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "moving" / "probe_poses.yaml"));
+  r = RunCli("register " + dir.string() + " --hand-eye " + (dir / "missing.yaml").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("missing.yaml"), std::string::npos) << r.err;
+  std::filesystem::remove_all(dir.parent_path());
+}
+
 }  // namespace
 }  // namespace lightcap

@@ -1,0 +1,1115 @@
+// Probe registration: witness marker centroids → rays → identities → triangulated markers → rig pose + covariance.
+#include "host/register/rig_registration.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <set>
+
+#include "common/base/error.h"
+#include "common/geometry/rotation.h"
+#include "common/io/calibration_file.h"
+#include "common/session/session_log.h"
+#include "host/calib/pose_manifold.h"
+#include "host/calib/reprojection_cost.h"
+
+namespace lightcap::reg {
+namespace {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+// Two rays of one colour "meet" (are hypothesised to see the same marker) when they pass within this distance. It
+// must cover the witnesses' calibration error at the rig's distance (a 0.05° pose error is 3.5 mm at 4 m, position
+// σ ~1 mm) and the centroid noise (0.3 px ≈ 1 mm at 4 m), yet stay well below the 5-cm-plus spacing of the markers.
+constexpr double kRayMeetTolerance_m = 0.02;
+// The largest Kabsch residual of a marker for an assignment to count as the rig: the linear triangulations it is
+// made from are good to a few mm (as above); a wrong identity is off by the marker spacing (≥ 0.1 m).
+constexpr double kKabschTolerance_m = 0.01;
+// Markers closer than this to one line leave the roll about it unobservable (docs/formats.md "Rig": 1 mm).
+constexpr double kCollinear_m = 1e-3;
+// Detections of one colour in consecutive frames of a camera belong to one track when they lie within
+// max(kTrackLinkSigmas·σ, kTrackLinkMinPx): centroid noise is σ per axis, so 5σ links a still marker's detections
+// with certainty while a marker moving faster than ~2 px per frame starts new tracks.
+constexpr double kTrackLinkSigmas = 5.0;
+constexpr double kTrackLinkMinPx = 2.0;
+// A motion between the two halves of the window is "significant" when the pose difference's χ²(6) under the
+// halves' measurement covariances exceeds this (p ≈ 3e-5), so noise alone never fails a capture.
+constexpr double kMotionChi2 = 30.0;
+constexpr int kMaxCandidatesPerClass = 6;
+constexpr int kMaxAssignments = 20000;
+// Huber scale of the pose refinement, in σ of the whitened 2-D residual.
+constexpr double kHuberSigma = 3.0;
+
+bool Finite(const Eigen::MatrixXd& m) { return m.allFinite(); }
+
+std::string Mm(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f mm", m * 1e3);
+  return buf;
+}
+std::string Cm(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f cm", m * 1e2);
+  return buf;
+}
+
+std::array<double, 7> PoseBlock(const Rigid3d& T) {
+  return {T.rotation.w(),    T.rotation.x(),    T.rotation.y(),   T.rotation.z(),
+          T.translation.x(), T.translation.y(), T.translation.z()};
+}
+Rigid3d PoseFromBlock(const std::array<double, 7>& b) {
+  return Rigid3d(Eigen::Quaterniond(b[0], b[1], b[2], b[3]), Eigen::Vector3d(b[4], b[5], b[6]));
+}
+// T ⊞ (ω, υ): R·Exp(ω), t + υ.
+Rigid3d PlusPose(const Rigid3d& T, const Vec6& d) {
+  return Rigid3d(T.rotation * AngleAxisToQuaternion(d.head<3>()), T.translation + d.tail<3>());
+}
+// T2 ⊟ T1 = (Log(R1ᵀR2), t2 − t1).
+Vec6 MinusPose(const Rigid3d& T2, const Rigid3d& T1) {
+  Vec6 d;
+  d.head<3>() = QuaternionToAngleAxis(T1.rotation.conjugate() * T2.rotation);
+  d.tail<3>() = T2.translation - T1.translation;
+  return d;
+}
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+// 7×6 ∂(x ⊞ δ)/∂δ of a pose block (calib::PoseManifold).
+Eigen::Matrix<double, 7, 6> PosePlusJacobian(const std::array<double, 7>& x) {
+  static const calib::PoseManifold manifold;
+  Eigen::Matrix<double, 7, 6, Eigen::RowMajor> J;
+  manifold.PlusJacobian(x.data(), J.data());
+  return J;
+}
+
+// Whitened reprojection error of a world point seen by a fixed camera: the triangulation cost.
+template <typename CameraModel>
+class PointReprojectionCost {
+ public:
+  PointReprojectionCost(const Eigen::Vector2d& uv, double sigma_px, const double* intrinsics,
+                        const std::array<double, 7>& T_world_cam)
+      : uv_(uv), inv_sigma_(1.0 / sigma_px), T_world_cam_(T_world_cam) {
+    std::copy(intrinsics, intrinsics + CameraModel::kNumParams, intrinsics_.begin());
+  }
+  template <typename T>
+  bool operator()(const T* p_world, T* residuals) const {
+    const T d[3] = {p_world[0] - T(T_world_cam_[4]), p_world[1] - T(T_world_cam_[5]), p_world[2] - T(T_world_cam_[6])};
+    const T q_cam_world[4] = {T(T_world_cam_[0]), T(-T_world_cam_[1]), T(-T_world_cam_[2]), T(-T_world_cam_[3])};
+    T p_cam[3];
+    lightcap::QuaternionRotatePoint(q_cam_world, d, p_cam);
+    T K[CameraModel::kNumParams];
+    for (int i = 0; i < CameraModel::kNumParams; ++i) K[i] = T(intrinsics_[i]);
+    T uv[2];
+    if (!CameraModel::Project(K, p_cam, uv)) return false;
+    residuals[0] = (uv[0] - T(uv_.x())) * T(inv_sigma_);
+    residuals[1] = (uv[1] - T(uv_.y())) * T(inv_sigma_);
+    return true;
+  }
+  static ceres::CostFunction* Create(const Eigen::Vector2d& uv, double sigma_px, const double* intrinsics,
+                                     const std::array<double, 7>& T_world_cam) {
+    return new ceres::AutoDiffCostFunction<PointReprojectionCost, 2, 3>(
+        new PointReprojectionCost(uv, sigma_px, intrinsics, T_world_cam));
+  }
+
+ private:
+  Eigen::Vector2d uv_;
+  double inv_sigma_;
+  std::array<double, 7> T_world_cam_;
+  std::array<double, CameraModel::kNumParams> intrinsics_{};
+};
+
+// The rig-pose residual of calib::ReprojectionCost with the witness's intrinsics and pose held in the functor, so that
+// the Jets carry the rig pose's 7 parameters only (the witnesses are fixed while solving; their Jacobians are taken
+// once, for the covariance, with the full ReprojectionCost).
+template <typename CameraModel>
+class RigPoseCost {
+ public:
+  RigPoseCost(const Eigen::Vector2d& uv, double sigma_px, const Eigen::Vector3d& p_rig, const double* intrinsics,
+              const std::array<double, 7>& T_world_cam)
+      : cost_(uv, sigma_px, p_rig), T_world_cam_(T_world_cam) {
+    std::copy(intrinsics, intrinsics + CameraModel::kNumParams, intrinsics_.begin());
+  }
+  template <typename T>
+  bool operator()(const T* T_world_rig, T* residuals) const {
+    T K[CameraModel::kNumParams], cam[7];
+    for (int i = 0; i < CameraModel::kNumParams; ++i) K[i] = T(intrinsics_[i]);
+    for (int i = 0; i < 7; ++i) cam[i] = T(T_world_cam_[i]);
+    return cost_(K, cam, T_world_rig, residuals);
+  }
+  static ceres::CostFunction* Create(const Eigen::Vector2d& uv, double sigma_px, const Eigen::Vector3d& p_rig,
+                                     const double* intrinsics, const std::array<double, 7>& T_world_cam) {
+    return new ceres::AutoDiffCostFunction<RigPoseCost, 2, 7>(
+        new RigPoseCost(uv, sigma_px, p_rig, intrinsics, T_world_cam));
+  }
+
+ private:
+  calib::ReprojectionCost<CameraModel> cost_;
+  std::array<double, 7> T_world_cam_;
+  std::array<double, CameraModel::kNumParams> intrinsics_{};
+};
+
+// One usable observation: its world ray.
+struct Prep {
+  int obs = -1;
+  int cam = -1;
+  int cls = -1;
+  Eigen::Vector3d dir_world = Eigen::Vector3d::UnitZ();  // unit
+  int track = -1;
+  bool rejected = false;
+};
+
+struct Track {
+  int cam = -1;
+  int cls = -1;
+  std::vector<int> preps;
+  Eigen::Vector2d last_uv = Eigen::Vector2d::Zero();
+  uint64_t last_frame = 0;
+  Eigen::Vector3d dir = Eigen::Vector3d::UnitZ();  // mean unit ray
+  bool steady = false;
+};
+
+struct Candidate {
+  int cls = -1;
+  std::vector<int> tracks;  // sorted
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  double spread = 0;  // RMS ray distance, m
+};
+
+// The pre-computed per-camera data of one EstimateRigPose call.
+struct CameraBlocks {
+  std::vector<std::array<double, 7>> pose;
+  std::vector<Eigen::Vector3d> centre;
+};
+
+// Least-squares point closest to rays (o_i, d_i), d_i unit: Σ (I − d dᵀ)(X − o) = 0. False when the rays are
+// (nearly) parallel.
+bool IntersectRays(const std::vector<Eigen::Vector3d>& origins, const std::vector<Eigen::Vector3d>& dirs,
+                   Eigen::Vector3d* X) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - dirs[i] * dirs[i].transpose();
+    A += P;
+    b += P * origins[i];
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(A, Eigen::EigenvaluesOnly);
+  if (es.eigenvalues()(0) < 1e-8 * dirs.size()) return false;  // parallel rays: no depth
+  *X = A.ldlt().solve(b);
+  return X->allFinite();
+}
+
+double RayDistance(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& X, double* depth) {
+  const Eigen::Vector3d v = X - o;
+  *depth = v.dot(d);
+  return (v - *depth * d).norm();
+}
+
+// Rigid (no scale) Umeyama fit dst ≈ T·src; max residual in *max_residual.
+bool FitRigid(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst, Rigid3d* T,
+              double* max_residual, std::vector<double>* residuals = nullptr) {
+  const int n = static_cast<int>(src.size());
+  Eigen::Matrix3Xd S(3, n), D(3, n);
+  for (int i = 0; i < n; ++i) {
+    S.col(i) = src[i];
+    D.col(i) = dst[i];
+  }
+  const Eigen::Matrix4d M = Eigen::umeyama(S, D, false);
+  if (!M.allFinite()) return false;
+  Rigid3d fit;
+  if (!Rigid3d::FromMatrix4(M, &fit, nullptr, 1e-6)) return false;
+  *T = fit;
+  *max_residual = 0;
+  if (residuals) residuals->clear();
+  for (int i = 0; i < n; ++i) {
+    const double r = (fit * src[i] - dst[i]).norm();
+    *max_residual = std::max(*max_residual, r);
+    if (residuals) residuals->push_back(r);
+  }
+  return true;
+}
+
+// Largest distance of the points from their best-fit line.
+double LineDeviation(const std::vector<Eigen::Vector3d>& pts) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) mean += p;
+  mean /= static_cast<double>(pts.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) C += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(C);
+  const Eigen::Vector3d axis = es.eigenvectors().col(2);
+  double dev = 0;
+  for (const auto& p : pts) dev = std::max(dev, ((p - mean) - (p - mean).dot(axis) * axis).norm());
+  return dev;
+}
+
+// Whitened residual (2) and its Jacobians in the tangent spaces: rig pose (2×6), camera pose (2×6), intrinsics (2×N).
+struct Linearised {
+  Eigen::Vector2d r = Eigen::Vector2d::Zero();
+  Eigen::Matrix<double, 2, 6> J_rig;
+  Eigen::Matrix<double, 2, 6> J_cam;
+  Eigen::MatrixXd J_K;
+};
+
+template <typename Model>
+bool LineariseT(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
+                const std::array<double, 7>& cam_block, const std::array<double, 7>& rig_block, Linearised* out) {
+  std::unique_ptr<ceres::CostFunction> cost(calib::ReprojectionCost<Model>::Create(o.uv_px, o.sigma_px, p_rig));
+  const double* params[3] = {cam.intrinsics.params.data(), cam_block.data(), rig_block.data()};
+  Eigen::Matrix<double, 2, Model::kNumParams, Eigen::RowMajor> JK;
+  Eigen::Matrix<double, 2, 7, Eigen::RowMajor> Jc, Jr;
+  double* jac[3] = {JK.data(), Jc.data(), Jr.data()};
+  if (!cost->Evaluate(params, out->r.data(), jac)) return false;
+  out->J_rig = Jr * PosePlusJacobian(rig_block);
+  out->J_cam = Jc * PosePlusJacobian(cam_block);
+  out->J_K = JK;
+  return out->r.allFinite() && out->J_rig.allFinite() && out->J_cam.allFinite() && out->J_K.allFinite();
+}
+
+bool Linearise(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
+               const std::array<double, 7>& cam_block, const std::array<double, 7>& rig_block, Linearised* out) {
+  return std::visit(
+      [&](const auto& m) { return LineariseT<std::decay_t<decltype(m)>>(o, p_rig, cam, cam_block, rig_block, out); },
+      cam.intrinsics.model);
+}
+
+ceres::CostFunction* PoseCost(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
+                              const std::array<double, 7>& cam_block) {
+  return std::visit(
+      [&](const auto& m) -> ceres::CostFunction* {
+        return RigPoseCost<std::decay_t<decltype(m)>>::Create(o.uv_px, o.sigma_px, p_rig, cam.intrinsics.params.data(),
+                                                              cam_block);
+      },
+      cam.intrinsics.model);
+}
+
+// Whitened residual and its 2×6 Jacobian in the rig pose's tangent space (witnesses fixed): the functor evaluated on
+// Jets directly (no cost-function allocation on this hot path).
+template <typename Model>
+bool LineariseRigT(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
+                   const std::array<double, 7>& cam_block, const std::array<double, 7>& rig_block, Eigen::Vector2d* r,
+                   Eigen::Matrix<double, 2, 6>* J) {
+  using Jet = ceres::Jet<double, 7>;
+  const RigPoseCost<Model> cost(o.uv_px, o.sigma_px, p_rig, cam.intrinsics.params.data(), cam_block);
+  Jet x[7], res[2];
+  for (int i = 0; i < 7; ++i) x[i] = Jet(rig_block[i], i);
+  if (!cost(x, res)) return false;
+  Eigen::Matrix<double, 2, 7> Jr;
+  for (int k = 0; k < 2; ++k) {
+    (*r)(k) = res[k].a;
+    Jr.row(k) = res[k].v.transpose();
+  }
+  *J = Jr * PosePlusJacobian(rig_block);
+  return r->allFinite() && J->allFinite();
+}
+
+bool LineariseRig(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
+                  const std::array<double, 7>& cam_block, const std::array<double, 7>& rig_block, Eigen::Vector2d* r,
+                  Eigen::Matrix<double, 2, 6>* J) {
+  return std::visit(
+      [&](const auto& m) {
+        return LineariseRigT<std::decay_t<decltype(m)>>(o, p_rig, cam, cam_block, rig_block, r, J);
+      },
+      cam.intrinsics.model);
+}
+
+ceres::CostFunction* PointCost(const MarkerObservation& o, const WitnessCamera& cam,
+                               const std::array<double, 7>& cam_block) {
+  return std::visit(
+      [&](const auto& m) -> ceres::CostFunction* {
+        return PointReprojectionCost<std::decay_t<decltype(m)>>::Create(o.uv_px, o.sigma_px,
+                                                                        cam.intrinsics.params.data(), cam_block);
+      },
+      cam.intrinsics.model);
+}
+
+ceres::Solver::Options SmallSolverOptions() {
+  ceres::Solver::Options s;
+  s.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 3 or 6 parameters: the normal equations are tiny
+  s.max_num_iterations = 30;
+  s.num_threads = 1;
+  s.logging_type = ceres::SILENT;
+  s.minimizer_progress_to_stdout = false;
+  s.function_tolerance = 1e-12;
+  s.gradient_tolerance = 1e-14;
+  s.parameter_tolerance = 1e-12;
+  return s;
+}
+
+// The rig pose on a subset of observations (the motion check's window halves) by one Gauss–Newton step from the
+// window's optimum T (the subset's optimum is within its noise of T, where the problem is linear to ≪ 1 %). Returns
+// false when the subset does not constrain the pose; *cov is the measurement-only covariance.
+bool RefineOnSubset(const Rig& rig, const std::vector<WitnessCamera>& cams, const CameraBlocks& blocks,
+                    const std::vector<MarkerObservation>& obs, const std::vector<AssignedObservation>& subset,
+                    Rigid3d* T, Mat6* cov) {
+  for (int iter = 0; iter < 1; ++iter) {
+    Mat6 H = Mat6::Zero();
+    Vec6 g = Vec6::Zero();
+    const std::array<double, 7> rb = PoseBlock(*T);
+    // One linearisation per (camera, marker) (σ = 1, projection in pixels), as in the covariance.
+    std::map<std::pair<int, int>, std::pair<Eigen::Vector2d, Eigen::Matrix<double, 2, 6>>> cache;
+    for (const AssignedObservation& a : subset) {
+      const MarkerObservation& o = obs[a.observation];
+      auto it = cache.find({o.camera, a.marker});
+      if (it == cache.end()) {
+        Eigen::Vector2d r;
+        Eigen::Matrix<double, 2, 6> J;
+        if (!LineariseRig(o, rig.markers[a.marker].position_rig_m, cams[o.camera], blocks.pose[o.camera], rb, &r, &J))
+          continue;
+        it = cache
+                 .emplace(std::pair{o.camera, a.marker}, std::pair{Eigen::Vector2d(r * o.sigma_px + o.uv_px),
+                                                                   Eigen::Matrix<double, 2, 6>(J * o.sigma_px)})
+                 .first;
+      }
+      const Eigen::Vector2d r = (it->second.first - o.uv_px) / o.sigma_px;
+      const Eigen::Matrix<double, 2, 6> J = it->second.second / o.sigma_px;
+      H += J.transpose() * J;
+      g += J.transpose() * r;
+    }
+    Eigen::SelfAdjointEigenSolver<Mat6> es(H);
+    if (!(es.eigenvalues()(0) > 1e-12 * std::max(1.0, es.eigenvalues()(5)))) return false;
+    const Vec6 step = -H.ldlt().solve(g);
+    if (!step.allFinite()) return false;
+    *T = PlusPose(*T, step);
+    *cov = H.inverse();
+  }
+  return cov->allFinite();
+}
+
+// Everything of one estimate, plus the measurement-only covariance for motion tests.
+struct CoreResult {
+  RigPoseEstimate estimate;
+  Mat6 measurement_covariance = Mat6::Zero();
+  bool had_unsteady = false;
+  bool camera_problem = false;  // failed for too few cameras: no point in a per-frame retry
+};
+
+std::string CameraList(const std::vector<WitnessCamera>& cams, const std::set<int>& ids) {
+  std::string s;
+  for (int c : ids) s += (s.empty() ? "" : ", ") + cams[c].id;
+  return s;
+}
+
+CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const CameraBlocks& blocks,
+                const std::vector<MarkerObservation>& obs, const std::vector<int>& subset,
+                const RegistrationOptions& options, bool check_motion) {
+  CoreResult out;
+  RigPoseEstimate& e = out.estimate;
+  const int num_markers = static_cast<int>(rig.markers.size());
+  e.marker_world.assign(num_markers, Eigen::Vector3d::Zero());
+  e.marker_found.assign(num_markers, false);
+  auto fail = [&](const std::string& problem) {
+    e.ok = false;
+    e.problem = problem;
+    e.used.clear();
+    e.residual_px.clear();
+    e.T_world_rig = Rigid3d();
+    e.covariance.setZero();
+    for (auto& p : e.marker_world) p.setZero();
+    e.marker_found.assign(num_markers, false);
+    return out;
+  };
+
+  // Classes.
+  std::map<std::string, int> class_of;
+  std::vector<std::vector<int>> markers_of_class;
+  for (const RigMarker& m : rig.markers) {
+    if (!class_of.count(m.color_class)) {
+      class_of[m.color_class] = static_cast<int>(markers_of_class.size());
+      markers_of_class.emplace_back();
+    }
+    markers_of_class[class_of[m.color_class]].push_back(static_cast<int>(&m - rig.markers.data()));
+  }
+
+  // 1–2. Rays.
+  std::vector<Prep> preps;
+  std::set<int> seeing;
+  std::map<int, std::set<uint64_t>> frames_of_cam;
+  for (int i : subset) {
+    const MarkerObservation& o = obs[i];
+    const auto cls = class_of.find(o.color_class);
+    if (cls == class_of.end()) {
+      e.rejected.push_back({i, "colour class '" + o.color_class + "' is not on the rig"});
+      continue;
+    }
+    if (!o.uv_px.allFinite() || !(o.sigma_px > 0) || !std::isfinite(o.sigma_px)) {
+      e.rejected.push_back({i, "not a finite centroid with σ > 0"});
+      continue;
+    }
+    const WitnessCamera& cam = cams[o.camera];
+    Eigen::Vector3d bearing;
+    if (!Unproject(cam.intrinsics, o.uv_px, &bearing).ok() || !bearing.allFinite()) {
+      e.rejected.push_back({i, "outside the camera model's domain"});
+      continue;
+    }
+    Prep p;
+    p.obs = i;
+    p.cam = o.camera;
+    p.cls = cls->second;
+    p.dir_world = (cam.T_world_cam.rotation * bearing).normalized();
+    preps.push_back(p);
+    seeing.insert(o.camera);
+    frames_of_cam[o.camera].insert(o.frame_index);
+  }
+  if (seeing.size() < 2) {
+    out.camera_problem = true;
+    return fail(seeing.empty() ? "rig seen by no witness camera"
+                               : "rig seen by fewer than two cameras (" + CameraList(cams, seeing) + ")");
+  }
+
+  // 3. Tracks per camera and class (preps are in time order: obs are sorted by time).
+  std::vector<Track> tracks;
+  for (int pi = 0; pi < static_cast<int>(preps.size()); ++pi) {
+    Prep& p = preps[pi];
+    const MarkerObservation& o = obs[p.obs];
+    const double link = std::max(kTrackLinkMinPx, kTrackLinkSigmas * o.sigma_px);
+    int best = -1;
+    double best_d = link;
+    for (int t = 0; t < static_cast<int>(tracks.size()); ++t) {
+      const Track& tr = tracks[t];
+      if (tr.cam != p.cam || tr.cls != p.cls || tr.last_frame == o.frame_index) continue;
+      const double d = (tr.last_uv - o.uv_px).norm();
+      if (d <= best_d) {
+        best_d = d;
+        best = t;
+      }
+    }
+    if (best < 0) {
+      best = static_cast<int>(tracks.size());
+      tracks.push_back(Track{p.cam, p.cls, {}, {}, 0, Eigen::Vector3d::UnitZ(), false});
+    }
+    Track& tr = tracks[best];
+    tr.preps.push_back(pi);
+    tr.last_uv = o.uv_px;
+    tr.last_frame = o.frame_index;
+    p.track = best;
+  }
+  for (Track& tr : tracks) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int pi : tr.preps) sum += preps[pi].dir_world;
+    tr.dir = sum.normalized();
+    // A still marker is in (nearly) every frame of its camera; a track in fewer than half is a moving marker or
+    // a flickering blob.
+    tr.steady = 2 * tr.preps.size() >= frames_of_cam[tr.cam].size();
+    out.had_unsteady = out.had_unsteady || !tr.steady;
+  }
+
+  // 4a. Candidates per class: rays of steady tracks from different cameras that meet.
+  const int num_classes = static_cast<int>(markers_of_class.size());
+  std::vector<std::vector<Candidate>> candidates(num_classes);
+  for (int cls = 0; cls < num_classes; ++cls) {
+    std::vector<int> ts;
+    for (int t = 0; t < static_cast<int>(tracks.size()); ++t)
+      if (tracks[t].cls == cls && tracks[t].steady) ts.push_back(t);
+    std::vector<Candidate> found;
+    for (std::size_t a = 0; a < ts.size(); ++a) {
+      for (std::size_t b = a + 1; b < ts.size(); ++b) {
+        const Track &ta = tracks[ts[a]], &tb = tracks[ts[b]];
+        if (ta.cam == tb.cam) continue;
+        Eigen::Vector3d X;
+        if (!IntersectRays({blocks.centre[ta.cam], blocks.centre[tb.cam]}, {ta.dir, tb.dir}, &X)) continue;
+        double da, db;
+        if (RayDistance(blocks.centre[ta.cam], ta.dir, X, &da) > 0.5 * kRayMeetTolerance_m || da <= 0) continue;
+        if (RayDistance(blocks.centre[tb.cam], tb.dir, X, &db) > 0.5 * kRayMeetTolerance_m || db <= 0) continue;
+        // Grow: the closest track of every other camera within the tolerance.
+        std::vector<int> members = {ts[a], ts[b]};
+        for (int pass = 0; pass < 2; ++pass) {
+          std::map<int, std::pair<double, int>> best_of_cam;
+          for (int t : ts) {
+            double depth;
+            const double d = RayDistance(blocks.centre[tracks[t].cam], tracks[t].dir, X, &depth);
+            if (depth <= 0 || d > kRayMeetTolerance_m) continue;
+            auto it = best_of_cam.find(tracks[t].cam);
+            if (it == best_of_cam.end() || d < it->second.first) best_of_cam[tracks[t].cam] = {d, t};
+          }
+          members.clear();
+          for (const auto& [cam, dt] : best_of_cam) members.push_back(dt.second);
+          if (members.size() < 2) break;
+          std::vector<Eigen::Vector3d> os, ds;
+          for (int t : members) {
+            os.push_back(blocks.centre[tracks[t].cam]);
+            ds.push_back(tracks[t].dir);
+          }
+          if (!IntersectRays(os, ds, &X)) {
+            members.clear();
+            break;
+          }
+        }
+        if (members.size() < 2) continue;
+        std::sort(members.begin(), members.end());
+        bool duplicate = false;
+        for (const Candidate& c : found) duplicate = duplicate || c.tracks == members;
+        if (duplicate) continue;
+        Candidate c;
+        c.cls = cls;
+        c.tracks = members;
+        c.point = X;
+        double ss = 0, depth;
+        for (int t : members) ss += std::pow(RayDistance(blocks.centre[tracks[t].cam], tracks[t].dir, X, &depth), 2);
+        c.spread = std::sqrt(ss / members.size());
+        found.push_back(c);
+      }
+    }
+    // Drop candidates whose tracks are a subset of a bigger one's; keep the best supported.
+    std::vector<Candidate> kept;
+    std::sort(found.begin(), found.end(), [](const Candidate& x, const Candidate& y) {
+      return x.tracks.size() != y.tracks.size() ? x.tracks.size() > y.tracks.size() : x.spread < y.spread;
+    });
+    for (const Candidate& c : found) {
+      bool subset_of = false;
+      for (const Candidate& k : kept)
+        subset_of = subset_of || std::includes(k.tracks.begin(), k.tracks.end(), c.tracks.begin(), c.tracks.end());
+      if (!subset_of && static_cast<int>(kept.size()) < kMaxCandidatesPerClass) kept.push_back(c);
+    }
+    candidates[cls] = std::move(kept);
+  }
+
+  // 4b. Assignment of candidates to markers by the rig's geometry.
+  std::vector<int> choice(num_markers, -1), best_choice, best_bad_choice;
+  int best_count = 0, evaluated = 0;
+  double best_residual = 0, best_bad_residual = std::numeric_limits<double>::infinity();
+  bool collinear_only = false;
+  std::vector<double> best_bad_residuals;
+  std::set<int> used_tracks;
+  std::function<void(int)> search = [&](int m) {
+    if (evaluated >= kMaxAssignments) return;
+    if (m == num_markers) {
+      std::vector<Eigen::Vector3d> src, dst;
+      std::vector<int> ids;
+      for (int k = 0; k < num_markers; ++k) {
+        if (choice[k] < 0) continue;
+        const int cls = class_of[rig.markers[k].color_class];
+        src.push_back(rig.markers[k].position_rig_m);
+        dst.push_back(candidates[cls][choice[k]].point);
+        ids.push_back(k);
+      }
+      const int count = static_cast<int>(src.size());
+      if (count < 3 || count < best_count) return;
+      ++evaluated;
+      if (LineDeviation(src) <= kCollinear_m) {
+        if (best_count == 0) collinear_only = true;
+        if (best_bad_choice.empty()) best_bad_choice = choice;
+        return;
+      }
+      Rigid3d T;
+      double max_r;
+      std::vector<double> rs;
+      if (!FitRigid(src, dst, &T, &max_r, &rs)) return;
+      if (max_r > kKabschTolerance_m) {
+        if (max_r < best_bad_residual) {
+          best_bad_residual = max_r;
+          best_bad_choice = choice;
+          best_bad_residuals.assign(num_markers, 0.0);
+          for (int k = 0; k < count; ++k) best_bad_residuals[ids[k]] = rs[k];
+        }
+        return;
+      }
+      if (count > best_count || max_r < best_residual) {
+        best_count = count;
+        best_residual = max_r;
+        best_choice = choice;
+        collinear_only = false;
+      }
+      return;
+    }
+    const int cls = class_of[rig.markers[m].color_class];
+    for (int c = 0; c < static_cast<int>(candidates[cls].size()); ++c) {
+      const Candidate& cand = candidates[cls][c];
+      bool clash = false;
+      for (int t : cand.tracks) clash = clash || used_tracks.count(t);
+      if (clash) continue;
+      choice[m] = c;
+      for (int t : cand.tracks) used_tracks.insert(t);
+      search(m + 1);
+      for (int t : cand.tracks) used_tracks.erase(t);
+      choice[m] = -1;
+    }
+    search(m + 1);
+  };
+  search(0);
+  if (best_choice.empty()) {
+    std::vector<std::string> found_ids;
+    for (int m = 0; m < num_markers; ++m)
+      if (!candidates[class_of[rig.markers[m].color_class]].empty()) found_ids.push_back(rig.markers[m].id);
+    std::string list;
+    for (const std::string& id : found_ids) list += (list.empty() ? "" : ", ") + id;
+    if (collinear_only || (!best_bad_choice.empty() && best_bad_residuals.empty())) {
+      std::string line;
+      for (int m = 0; m < num_markers; ++m)
+        if (best_bad_choice[m] >= 0) line += (line.empty() ? "" : ", ") + rig.markers[m].id;
+      return fail(std::to_string(found_ids.size()) + " of " + std::to_string(num_markers) +
+                  " markers found, need 3 not collinear: " + line + " are on one line");
+    }
+    if (!best_bad_residuals.empty()) {
+      std::string bad;
+      for (int m = 0; m < num_markers; ++m)
+        if (best_bad_residuals[m] > kKabschTolerance_m) bad += (bad.empty() ? "" : ", ") + rig.markers[m].id;
+      return fail("inconsistent geometry: the best assignment leaves a " + Cm(best_bad_residual) +
+                  " Kabsch residual (markers " + bad + ")");
+    }
+    return fail(std::to_string(found_ids.size()) + " of " + std::to_string(num_markers) + " markers found" +
+                (list.empty() ? "" : " (" + list + ")") + " in two or more cameras, need 3");
+  }
+
+  // Ghosts, and the observations of every assigned marker.
+  std::vector<int> marker_of_track(tracks.size(), -1);
+  for (int m = 0; m < num_markers; ++m) {
+    if (best_choice[m] < 0) continue;
+    for (int t : candidates[class_of[rig.markers[m].color_class]][best_choice[m]].tracks) marker_of_track[t] = m;
+  }
+  std::vector<std::vector<int>> preps_of_marker(num_markers);
+  for (int pi = 0; pi < static_cast<int>(preps.size()); ++pi) {
+    const int m = marker_of_track[preps[pi].track];
+    if (m >= 0) {
+      preps_of_marker[m].push_back(pi);
+    } else {
+      e.rejected.push_back({preps[pi].obs, tracks[preps[pi].track].steady ? "ghost" : "not stationary"});
+      preps[pi].rejected = true;
+    }
+  }
+
+  // 5. Triangulation per marker: linear on every ray, then Gauss–Newton on the reprojection error; outliers out.
+  const ceres::Solver::Options solver = SmallSolverOptions();
+  std::vector<Eigen::Vector3d> src, dst;
+  for (int m = 0; m < num_markers; ++m) {
+    if (preps_of_marker[m].empty()) continue;
+    for (int round = 0; round < 2; ++round) {
+      std::vector<Eigen::Vector3d> os, ds;
+      std::set<int> cams_m;
+      for (int pi : preps_of_marker[m]) {
+        if (preps[pi].rejected) continue;
+        os.push_back(blocks.centre[preps[pi].cam]);
+        ds.push_back(preps[pi].dir_world);
+        cams_m.insert(preps[pi].cam);
+      }
+      Eigen::Vector3d X;
+      if (cams_m.size() < 2 || !IntersectRays(os, ds, &X)) break;
+      ceres::Problem problem;
+      for (int pi : preps_of_marker[m]) {
+        if (preps[pi].rejected) continue;
+        problem.AddResidualBlock(PointCost(obs[preps[pi].obs], cams[preps[pi].cam], blocks.pose[preps[pi].cam]),
+                                 nullptr, X.data());
+      }
+      ceres::Solver::Summary summary;
+      Eigen::Vector3d X0 = X;
+      ceres::Solve(solver, &problem, &summary);
+      if (!summary.IsSolutionUsable() || !X.allFinite()) X = X0;
+      // Detections whose ray misses the marker by more than outlier_sigma σ (in the image).
+      bool any = false;
+      for (int pi : preps_of_marker[m]) {
+        if (preps[pi].rejected) continue;
+        const MarkerObservation& o = obs[preps[pi].obs];
+        const auto uv = Project(cams[o.camera].intrinsics, cams[o.camera].T_world_cam.Inverse() * X);
+        const double k = uv ? (*uv - o.uv_px).norm() / o.sigma_px : std::numeric_limits<double>::infinity();
+        if (k > options.outlier_sigma) {
+          char buf[48];
+          std::snprintf(buf, sizeof(buf), "outlier %.1fσ", std::min(k, 1e6));
+          e.rejected.push_back({preps[pi].obs, buf});
+          preps[pi].rejected = true;
+          any = true;
+        }
+      }
+      e.marker_world[m] = X;
+      e.marker_found[m] = true;
+      if (!any) break;
+    }
+    if (e.marker_found[m]) {
+      src.push_back(rig.markers[m].position_rig_m);
+      dst.push_back(e.marker_world[m]);
+    }
+  }
+  if (src.size() < 3 || LineDeviation(src) <= kCollinear_m) {
+    std::string list;
+    for (int m = 0; m < num_markers; ++m)
+      if (e.marker_found[m]) list += (list.empty() ? "" : ", ") + rig.markers[m].id;
+    return fail(std::to_string(src.size()) + " of " + std::to_string(num_markers) + " markers found, need 3 not " +
+                "collinear" + (list.empty() ? "" : ": " + list));
+  }
+
+  // 6. Kabsch, then the rig pose on every observation's reprojection error, witnesses fixed.
+  Rigid3d T;
+  double max_r;
+  if (!FitRigid(src, dst, &T, &max_r)) return fail("the Kabsch fit of the triangulated markers failed");
+  std::vector<AssignedObservation> assigned;
+  for (int m = 0; m < num_markers; ++m)
+    for (int pi : preps_of_marker[m])
+      if (!preps[pi].rejected) assigned.push_back({preps[pi].obs, m});
+  std::array<double, 7> rig_block = PoseBlock(T);
+  for (int round = 0; round < 3; ++round) {
+    ceres::Problem::Options po;
+    po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    static calib::PoseManifold manifold;  // stateless; Ceres only calls its const methods
+    for (const AssignedObservation& a : assigned) {
+      const MarkerObservation& o = obs[a.observation];
+      problem.AddResidualBlock(PoseCost(o, rig.markers[a.marker].position_rig_m, cams[o.camera], blocks.pose[o.camera]),
+                               new ceres::HuberLoss(kHuberSigma), rig_block.data());
+    }
+    problem.SetManifold(rig_block.data(), &manifold);
+    ceres::Solver::Summary summary;
+    const std::array<double, 7> start = rig_block;
+    ceres::Solve(solver, &problem, &summary);
+    if (!summary.IsSolutionUsable() ||
+        !std::all_of(rig_block.begin(), rig_block.end(), [](double v) { return std::isfinite(v); })) {
+      rig_block = start;
+      if (round == 0) return fail("the rig pose refinement failed: " + summary.message);
+    }
+    // Outliers against the refined pose.
+    const Rigid3d T_ref = PoseFromBlock(rig_block);
+    std::vector<AssignedObservation> kept;
+    for (const AssignedObservation& a : assigned) {
+      const MarkerObservation& o = obs[a.observation];
+      const auto uv = Project(cams[o.camera].intrinsics,
+                              cams[o.camera].T_world_cam.Inverse() * (T_ref * rig.markers[a.marker].position_rig_m));
+      const double k = uv ? (*uv - o.uv_px).norm() / o.sigma_px : std::numeric_limits<double>::infinity();
+      if (k > options.outlier_sigma) {
+        char buf[48];
+        std::snprintf(buf, sizeof(buf), "outlier %.1fσ", std::min(k, 1e6));
+        e.rejected.push_back({a.observation, buf});
+      } else {
+        kept.push_back(a);
+      }
+    }
+    const bool changed = kept.size() != assigned.size();
+    assigned = std::move(kept);
+    if (!changed) break;
+  }
+  T = PoseFromBlock(rig_block);
+
+  // Residuals, RMS, and the covariance: H⁻¹ of the whitened problem plus the witnesses' propagated covariance.
+  Mat6 H = Mat6::Zero();
+  std::vector<Eigen::MatrixXd> B(cams.size());  // per camera: Σ J_rigᵀ [J_cam J_K]
+  double ss = 0;
+  std::set<int> cams_used;
+  std::set<std::pair<int, uint64_t>> frames_used;
+  std::map<std::pair<int, int>, Linearised> linearised;
+  e.used.clear();
+  e.residual_px.clear();
+  for (const AssignedObservation& a : assigned) {
+    const MarkerObservation& o = obs[a.observation];
+    // The Jacobians depend on the projected marker, not on the measured centroid: one linearisation per (camera,
+    // marker), rescaled by σ, serves every frame's detection of it.
+    const std::pair<int, int> key{o.camera, a.marker};
+    auto cached = linearised.find(key);
+    if (cached == linearised.end()) {
+      Linearised fresh;
+      if (!Linearise(o, rig.markers[a.marker].position_rig_m, cams[o.camera], blocks.pose[o.camera], rig_block,
+                     &fresh)) {
+        e.rejected.push_back({a.observation, "outside the camera model's domain at the rig pose"});
+        continue;
+      }
+      // Stored for σ = 1 and with the projection (pixels) in place of the residual.
+      fresh.r = fresh.r * o.sigma_px + o.uv_px;
+      fresh.J_rig *= o.sigma_px;
+      fresh.J_cam *= o.sigma_px;
+      fresh.J_K *= o.sigma_px;
+      cached = linearised.emplace(key, std::move(fresh)).first;
+    }
+    Linearised l;
+    const double w = 1.0 / o.sigma_px;
+    l.r = (cached->second.r - o.uv_px) * w;
+    l.J_rig = cached->second.J_rig * w;
+    l.J_cam = cached->second.J_cam * w;
+    l.J_K = cached->second.J_K * w;
+    H += l.J_rig.transpose() * l.J_rig;
+    const int nk = static_cast<int>(l.J_K.cols());
+    Eigen::MatrixXd Jc(2, 6 + nk);
+    Jc << l.J_cam, l.J_K;
+    if (B[o.camera].size() == 0) B[o.camera] = Eigen::MatrixXd::Zero(6, 6 + nk);
+    B[o.camera] += l.J_rig.transpose() * Jc;
+    const Eigen::Vector2d r_px = l.r * o.sigma_px;
+    ss += r_px.squaredNorm();
+    e.used.push_back(a);
+    e.residual_px.push_back(r_px);
+    cams_used.insert(o.camera);
+    frames_used.insert({o.camera, o.frame_index});
+  }
+  if (cams_used.size() < 2) return fail("rig seen by fewer than two cameras (" + CameraList(cams, cams_used) + ")");
+  Eigen::SelfAdjointEigenSolver<Mat6> es(H);
+  if (!(es.eigenvalues()(0) > 1e-12 * std::max(1.0, es.eigenvalues()(5))))
+    return fail("the rig pose is not constrained by the observations (singular normal matrix)");
+  const Mat6 H_inv = H.inverse();
+  Mat6 cov = H_inv;
+  for (std::size_t c = 0; c < cams.size(); ++c) {
+    if (B[c].size() == 0) continue;
+    const int nk = static_cast<int>(B[c].cols()) - 6;
+    Eigen::VectorXd var = Eigen::VectorXd::Zero(6 + nk);
+    for (int i = 0; i < 6; ++i) var(i) = cams[c].pose_sigma(i) * cams[c].pose_sigma(i);
+    if (static_cast<int>(cams[c].intrinsics_sigma.size()) == nk)
+      for (int i = 0; i < nk; ++i) var(6 + i) = cams[c].intrinsics_sigma[i] * cams[c].intrinsics_sigma[i];
+    const Eigen::MatrixXd G = H_inv * B[c];  // ∂x̂/∂θ_c = −H⁻¹ B_c (sign irrelevant for the covariance)
+    cov += G * var.asDiagonal() * G.transpose();
+  }
+  cov = 0.5 * (cov + cov.transpose());
+  if (!Finite(cov)) return fail("the rig pose covariance is not finite");
+
+  e.ok = true;
+  e.T_world_rig = T;
+  e.covariance = cov;
+  e.rms_px = e.used.empty() ? 0.0 : std::sqrt(ss / e.used.size());
+  e.cameras.assign(cams_used.begin(), cams_used.end());
+  e.frames = static_cast<int>(frames_used.size());
+  for (int m = 0; m < num_markers; ++m)
+    if (!e.marker_found[m]) e.marker_world[m] = T * rig.markers[m].position_rig_m;
+  out.measurement_covariance = H_inv;
+
+  // 3 (continued). Motion: the pose on the first half of the window's frames against the second half.
+  if (check_motion) {
+    int64_t t_lo = std::numeric_limits<int64_t>::max(), t_hi = std::numeric_limits<int64_t>::min();
+    for (const AssignedObservation& a : e.used) {
+      t_lo = std::min(t_lo, obs[a.observation].capture_timestamp_ns);
+      t_hi = std::max(t_hi, obs[a.observation].capture_timestamp_ns);
+    }
+    const double mid = 0.5 * (static_cast<double>(t_lo) + static_cast<double>(t_hi));
+    std::vector<AssignedObservation> first, second;
+    for (const AssignedObservation& a : e.used) {
+      const double t = static_cast<double>(obs[a.observation].capture_timestamp_ns);
+      if (t < mid) first.push_back(a);
+      if (t > mid) second.push_back(a);
+    }
+    Rigid3d T1 = T, T2 = T;
+    Mat6 C1, C2;
+    if (!first.empty() && !second.empty() && RefineOnSubset(rig, cams, blocks, obs, first, &T1, &C1) &&
+        RefineOnSubset(rig, cams, blocks, obs, second, &T2, &C2)) {
+      double s2 = 0;
+      for (const RigMarker& m : rig.markers) s2 += (T1 * m.position_rig_m - T2 * m.position_rig_m).squaredNorm();
+      e.motion_m = std::sqrt(s2 / rig.markers.size());
+      const Vec6 d = MinusPose(T2, T1);
+      const double chi2 = d.dot((C1 + C2).ldlt().solve(d));
+      if (e.motion_m > options.max_motion_m && chi2 > kMotionChi2) {
+        const double motion = e.motion_m;
+        fail("the rig moved " + Mm(motion) + " during the capture window (limit " + Mm(options.max_motion_m) + ")");
+        e.motion_m = motion;
+        return out;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+bool RegistrationOptions::Check(std::string* why) const {
+  auto bad = [&](const char* field) {
+    if (why) *why = std::string(field) + " must be finite and > 0";
+    return false;
+  };
+  if (!(window_s > 0) || !std::isfinite(window_s)) return bad("window_s");
+  if (!(max_motion_m > 0) || !std::isfinite(max_motion_m)) return bad("max_motion_m");
+  if (!(outlier_sigma > 0) || !std::isfinite(outlier_sigma)) return bad("outlier_sigma");
+  if (!(default_sigma_px > 0) || !std::isfinite(default_sigma_px)) return bad("default_sigma_px");
+  return true;
+}
+
+std::vector<WitnessCamera> LoadWitnessCameras(const std::filesystem::path& calibration_yaml, const Studio& studio) {
+  const MultiCameraCalibration calibration = ReadCalibrationFile(calibration_yaml);
+  std::vector<WitnessCamera> cams;
+  for (const StudioCamera* sc : studio.CamerasWithRole(CameraRole::kWitness)) {
+    const CalibratedCamera* cc = calibration.FindCamera(sc->id);
+    if (cc == nullptr) continue;  // not calibrated: takes no part
+    WitnessCamera w;
+    w.id = sc->id;
+    w.unit_id = sc->unit_id;
+    w.intrinsics = cc->intrinsics;
+    w.T_world_cam = cc->T_world_cam;
+    if (cc->pose_sigma) w.pose_sigma = *cc->pose_sigma;
+    w.intrinsics_sigma = cc->intrinsics_sigma;
+    cams.push_back(std::move(w));
+  }
+  if (cams.empty()) {
+    throw InputError(InputLocation{calibration_yaml.string(), 0, "cameras"},
+                     "no witness camera of the studio is calibrated in this file");
+  }
+  return cams;
+}
+
+MarkerLog::MarkerLog(const session::SessionPaths& paths, const std::vector<WitnessCamera>& cameras,
+                     double default_sigma_px) {
+  std::map<std::string, int> camera_of_id;
+  std::map<std::string, int> camera_of_unit;
+  for (std::size_t c = 0; c < cameras.size(); ++c) {
+    camera_of_id[cameras[c].id] = static_cast<int>(c);
+    if (!cameras[c].unit_id.empty()) camera_of_unit[cameras[c].unit_id] = static_cast<int>(c);
+  }
+  session::SessionLogReader reader(paths);
+  v1::SessionRecord record;
+  while (reader.Next(&record)) {
+    if (!record.has_envelope()) continue;
+    const v1::Envelope& env = record.envelope();
+    const std::string& unit = env.header().unit_id();
+    if (env.has_hello()) {
+      const auto it = camera_of_id.find(env.hello().camera_id());
+      if (it != camera_of_id.end()) {
+        camera_of_unit[unit] = it->second;
+      } else {
+        camera_of_unit.erase(unit);
+      }
+      continue;
+    }
+    if (!env.has_features() || env.features().markers_size() == 0) continue;
+    const auto cam = camera_of_unit.find(unit);
+    if (cam == camera_of_unit.end()) continue;
+    for (const v1::MarkerDetection& d : env.features().markers()) {
+      MarkerObservation o;
+      o.camera = cam->second;
+      o.color_class = d.color_class();
+      o.uv_px = Eigen::Vector2d(d.x(), d.y());
+      o.sigma_px = d.sigma_px() > 0 && std::isfinite(d.sigma_px()) ? d.sigma_px() : default_sigma_px;
+      o.capture_timestamp_ns = env.header().capture_timestamp_ns();
+      o.frame_index = env.features().frame_index();
+      observations_.push_back(std::move(o));
+    }
+  }
+  std::stable_sort(observations_.begin(), observations_.end(),
+                   [](const auto& a, const auto& b) { return a.capture_timestamp_ns < b.capture_timestamp_ns; });
+}
+
+MarkerLog::MarkerLog(std::vector<MarkerObservation> observations) : observations_(std::move(observations)) {
+  std::stable_sort(observations_.begin(), observations_.end(),
+                   [](const auto& a, const auto& b) { return a.capture_timestamp_ns < b.capture_timestamp_ns; });
+}
+
+std::vector<MarkerObservation> MarkerLog::Window(int64_t begin_ns, int64_t end_ns) const {
+  const auto lo = std::lower_bound(observations_.begin(), observations_.end(), begin_ns,
+                                   [](const MarkerObservation& o, int64_t t) { return o.capture_timestamp_ns < t; });
+  const auto hi = std::upper_bound(observations_.begin(), observations_.end(), end_ns,
+                                   [](int64_t t, const MarkerObservation& o) { return t < o.capture_timestamp_ns; });
+  return lo < hi ? std::vector<MarkerObservation>(lo, hi) : std::vector<MarkerObservation>{};
+}
+
+std::vector<MarkerObservation> MarkerLog::Window(int64_t center_ns, double window_s) const {
+  const int64_t half = static_cast<int64_t>(std::llround(0.5 * window_s * 1e9));
+  return Window(center_ns - half, center_ns + half);
+}
+
+std::vector<MarkerObservation> ReadMarkerObservations(const session::SessionPaths& paths,
+                                                      const std::vector<WitnessCamera>& cameras, int64_t begin_ns,
+                                                      int64_t end_ns) {
+  return MarkerLog(paths, cameras).Window(begin_ns, end_ns);
+}
+
+RigPoseEstimate EstimateRigPose(const Rig& rig, const std::vector<WitnessCamera>& cams,
+                                const std::vector<MarkerObservation>& obs, const RegistrationOptions& options) {
+  RigPoseEstimate failed;
+  failed.marker_world.assign(rig.markers.size(), Eigen::Vector3d::Zero());
+  failed.marker_found.assign(rig.markers.size(), false);
+  std::string why;
+  if (!options.Check(&why)) {
+    failed.problem = "registration options: " + why;
+    return failed;
+  }
+  if (rig.markers.size() < 3) {
+    failed.problem = "the rig has fewer than 3 markers";
+    return failed;
+  }
+  CameraBlocks blocks;
+  for (const WitnessCamera& c : cams) {
+    std::string bad;
+    if (!ValidateIntrinsics(c.intrinsics, &bad) || !IsValidPose(c.T_world_cam, &bad) || !c.pose_sigma.allFinite()) {
+      failed.problem = "witness camera " + c.id + ": " + (bad.empty() ? "pose_sigma is not finite" : bad);
+      return failed;
+    }
+    blocks.pose.push_back(PoseBlock(c.T_world_cam));
+    blocks.centre.push_back(c.T_world_cam.translation);
+  }
+  // Observations in time order (the tracks link consecutive frames); bad camera indices out.
+  std::vector<int> order;
+  for (int i = 0; i < static_cast<int>(obs.size()); ++i) {
+    if (obs[i].camera < 0 || obs[i].camera >= static_cast<int>(cams.size())) {
+      failed.rejected.push_back({i, "camera index out of range"});
+      continue;
+    }
+    order.push_back(i);
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return obs[a].capture_timestamp_ns < obs[b].capture_timestamp_ns; });
+  CoreResult main = Core(rig, cams, blocks, obs, order, options, /*check_motion=*/true);
+  for (const auto& r : failed.rejected) main.estimate.rejected.push_back(r);
+
+  // Step 6 per frame when needed: a window with tracks that do not persist, or one that failed, gets the pose of
+  // every frame that can be registered on its own; one that differs significantly from the window's pose (or, when
+  // that failed, from the first usable frame's) by more than the limit is a moving rig.
+  const bool moved_already = main.estimate.problem.rfind("the rig moved", 0) == 0;
+  if (!moved_already && !main.camera_problem && (main.had_unsteady || !main.estimate.ok) && order.size() > 1) {
+    // A frame: the observations within a few ms of its first one (the witnesses' clocks agree to well under that,
+    // and frames are ≥ 1/60 s apart).
+    constexpr int64_t kFrameSpan_ns = 5'000'000;
+    std::vector<std::vector<int>> epochs;
+    int64_t epoch_start = 0;
+    for (int i : order) {
+      if (epochs.empty() || obs[i].capture_timestamp_ns > epoch_start + kFrameSpan_ns) {
+        epochs.emplace_back();
+        epoch_start = obs[i].capture_timestamp_ns;
+      }
+      epochs.back().push_back(i);
+    }
+    bool have_ref = main.estimate.ok;
+    Rigid3d ref = main.estimate.T_world_rig;
+    Mat6 ref_cov = main.measurement_covariance;
+    double worst = 0;
+    bool moved = false;
+    for (std::size_t k = 0; epochs.size() > 1 && k < epochs.size(); ++k) {
+      const CoreResult f = Core(rig, cams, blocks, obs, epochs[k], options, false);
+      if (!f.estimate.ok) continue;
+      if (!have_ref) {
+        have_ref = true;
+        ref = f.estimate.T_world_rig;
+        ref_cov = f.measurement_covariance;
+        continue;
+      }
+      double s2 = 0;
+      for (const RigMarker& m : rig.markers)
+        s2 += (ref * m.position_rig_m - f.estimate.T_world_rig * m.position_rig_m).squaredNorm();
+      const double motion = std::sqrt(s2 / rig.markers.size());
+      const Vec6 d = MinusPose(f.estimate.T_world_rig, ref);
+      const double chi2 = d.dot((ref_cov + f.measurement_covariance).ldlt().solve(d));
+      if (chi2 > kMotionChi2) {
+        worst = std::max(worst, motion);
+        moved = moved || motion > options.max_motion_m;
+      }
+    }
+    if (moved) {
+      RigPoseEstimate m = failed;
+      m.problem = "the rig moved " + Mm(worst) + " during the capture window (limit " + Mm(options.max_motion_m) + ")";
+      m.motion_m = worst;
+      return m;
+    }
+  }
+  return main.estimate;
+}
+
+void ComposeProbePose(const Rigid3d& T_world_rig, const Eigen::Matrix<double, 6, 6>& cov_world_rig,
+                      const Rigid3d& T_rig_cam, const Eigen::Matrix<double, 6, 6>& cov_rig_cam, Rigid3d* T_world_cam,
+                      Eigen::Matrix<double, 6, 6>* cov_world_cam) {
+  // R_wc·Exp(ω) = R_wr·Exp(ω_r)·R_rc·Exp(ω_c) ⇒ ω ≈ R_rcᵀ·ω_r + ω_c;
+  // t_wc + υ = R_wr·Exp(ω_r)·(t_rc + υ_c) + t_wr + υ_r ⇒ υ ≈ υ_r − R_wr·[t_rc]×·ω_r + R_wr·υ_c.
+  *T_world_cam = T_world_rig * T_rig_cam;
+  const Eigen::Matrix3d R_wr = T_world_rig.rotation.toRotationMatrix();
+  const Eigen::Matrix3d R_rc = T_rig_cam.rotation.toRotationMatrix();
+  Mat6 Jr = Mat6::Zero(), Jc = Mat6::Zero();
+  Jr.topLeftCorner<3, 3>() = R_rc.transpose();
+  Jr.bottomLeftCorner<3, 3>() = -R_wr * Skew(T_rig_cam.translation);
+  Jr.bottomRightCorner<3, 3>().setIdentity();
+  Jc.topLeftCorner<3, 3>().setIdentity();
+  Jc.bottomRightCorner<3, 3>() = R_wr;
+  Mat6 cov = Jr * cov_world_rig * Jr.transpose() + Jc * cov_rig_cam * Jc.transpose();
+  *cov_world_cam = 0.5 * (cov + cov.transpose());
+}
+
+}  // namespace lightcap::reg

@@ -1,0 +1,135 @@
+// The simulated default studio (30 probes, 6 witnesses, marker noise 0.1–0.3 px) registered and compared with
+// truth/truth.yaml: with the true witness cameras (registration alone) and end to end with the cameras that
+// calib::Calibrate estimates from the same session.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "host/register/probe_registration.h"
+#include "tests/host/register/sim_session.h"
+
+namespace lightcap::reg {
+namespace {
+
+using testing::Chi2Band;
+using testing::MakeSimSession;
+using testing::PoseError;
+using testing::SimSession;
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+// With the true witnesses, the only error is the marker noise, and the covariance is H⁻¹ of the whitened problem:
+//  * Σ eᵀΣ⁻¹e over every probe and seed is χ²(6·probes·seeds) when the covariance is right (the noise of different
+//    probes is independent): it must fall in the central 99.8 % (z = 3.09);
+//  * per probe, eᵀΣ⁻¹e below the 99.99 % point of χ²(6), 27.86;
+//  * no capture fails or rejects a detection (the rig is still for the simulated window, no ghosts).
+// The issue's bars, 1 mm and 0.05°, are asserted where the data allow them: the rig pose's σ is what the rig's
+// geometry gives (markers 0.25 m from its centre, 5 frames in the 0.5 s window, 3–6 cameras 3–5 m away): at
+// 0.1 px ≤ 0.03° and ≤ 0.15 mm, so the bars are ≥ 5σ and asserted; at 0.3 px the worst probes (3 cameras) have
+// σ ≈ 0.09° — the 0.05° bar is ≈ 0.6σ there and no estimator meets it for every probe; it is printed (how many
+// probes meet it), and 1 mm (≥ 2.3σ) is printed too.
+void CheckTrueWitnesses(double marker_px, const std::vector<uint64_t>& seeds, bool assert_issue_bars) {
+  double chi2 = 0, worst_mm = 0, worst_deg = 0, worst_sigma_deg = 0, worst_sigma_mm = 0;
+  int n = 0, within_bars = 0;
+  for (uint64_t seed : seeds) {
+    SimSession s = MakeSimSession(seed, marker_px, "true" + std::to_string(seed));
+    for (const session::ProbeCapture& c : s.captures.captures) {
+      const RigPoseEstimate e =
+          EstimateRigPose(*s.studio.rig, s.true_cams, s.log.Window(c.capture_timestamp_ns, 0.5), {});
+      ASSERT_TRUE(e.ok) << "seed " << seed << " probe " << c.probe_index << ": " << e.problem;
+      const Eigen::Matrix<double, 6, 1> err = PoseError(e.T_world_rig, s.truth.probes[c.probe_index].T_world_rig);
+      const double chi2_probe = err.dot(e.covariance.ldlt().solve(err));
+      chi2 += chi2_probe;
+      ++n;
+      const double mm = err.tail<3>().norm() * 1e3, deg = err.head<3>().norm() * kRadToDeg;
+      worst_mm = std::max(worst_mm, mm);
+      worst_deg = std::max(worst_deg, deg);
+      worst_sigma_deg = std::max(worst_sigma_deg, std::sqrt(e.covariance.topLeftCorner<3, 3>().trace()) * kRadToDeg);
+      worst_sigma_mm = std::max(worst_sigma_mm, std::sqrt(e.covariance.bottomRightCorner<3, 3>().trace()) * 1e3);
+      within_bars += mm < 1 && deg < 0.05;
+      EXPECT_LT(chi2_probe, 27.86) << "seed " << seed << " probe " << c.probe_index;
+      if (assert_issue_bars) {
+        EXPECT_LT(mm, 1.0) << "seed " << seed << " probe " << c.probe_index;
+        EXPECT_LT(deg, 0.05) << "seed " << seed << " probe " << c.probe_index;
+      }
+      EXPECT_TRUE(e.rejected.empty()) << "seed " << seed << " probe " << c.probe_index << ": "
+                                      << e.rejected.front().second;
+    }
+    std::filesystem::remove_all(s.dir);
+  }
+  double lo, hi;
+  Chi2Band(6.0 * n, 3.09, &lo, &hi);
+  std::printf(
+      "marker σ %.1f px, %d probes: worst error %.3f mm, %.4f deg (worst σ %.3f mm, %.4f deg); %d of %d within "
+      "1 mm and 0.05 deg; Σχ² %.1f (dof %d, band [%.1f, %.1f])\n",
+      marker_px, n, worst_mm, worst_deg, worst_sigma_mm, worst_sigma_deg, within_bars, n, chi2, 6 * n, lo, hi);
+  EXPECT_GT(chi2, lo);
+  EXPECT_LT(chi2, hi);
+}
+
+TEST(SimulatedRegistration, TrueWitnessesAtMarkerNoise03px) { CheckTrueWitnesses(0.3, {1, 2, 3}, false); }
+TEST(SimulatedRegistration, TrueWitnessesAtMarkerNoise01px) { CheckTrueWitnesses(0.1, {4, 5}, true); }
+
+// End to end: the witnesses as `lightcap calibrate` writes them (calibration.yaml with pose_sigma and
+// intrinsics_sigma), the probes registered with them. The scenario's studio.yaml T_rig_cam is a nominal value off the
+// truth (rig_nominal_error, for the hand-eye step), so the probe camera is composed here with the true T_rig_cam (σ 0):
+// what is tested is the registration and the propagation of the witnesses' covariance.
+// The calibration's errors are common to every probe, so the probes' errors are correlated and no sum over probes is
+// χ²; per probe, eᵀΣ⁻¹e must stay below the 99.99 % point of χ²(6), 27.86. calibration.yaml holds each camera's
+// marginal σs only, and registration takes them as independent (docs/registration.md "Method" 6): the cameras'
+// errors are in fact strongly correlated (one bundle adjustment, one gauge) and partly cancel at the rig, so the
+// propagated σ is conservative; the mean eᵀΣ⁻¹e is printed (6 when Σ were exact). The issue's 1 mm / 0.05° bars
+// are printed, not asserted (see docs/registration.md "Accuracy").
+TEST(SimulatedRegistration, CalibratedWitnessesEndToEnd) {
+  SimSession s = MakeSimSession(1, 0.3, "e2e");
+  const session::SessionPaths paths(s.dir);
+  std::string problem;
+  const std::vector<WitnessCamera> cams = testing::CalibrateWitnesses(s, &problem);
+  ASSERT_TRUE(problem.empty()) << problem;
+  ASSERT_EQ(cams.size(), s.true_cams.size());
+  const MarkerLog log(paths, cams);
+  EXPECT_EQ(ResolveRigCam(paths, s.studio, std::nullopt).source, "studio");
+  RigCamPrior rig_cam;
+  rig_cam.T_rig_cam = s.truth.T_rig_cam;
+  rig_cam.source = "hand_eye";
+  const ProbeRegistration run = RegisterProbes(*s.studio.rig, cams, log, s.captures, rig_cam, {});
+  EXPECT_EQ(run.num_failed, 0);
+  double worst_mm = 0, worst_deg = 0, worst_chi2 = 0, sum_chi2 = 0, worst_sigma_mm = 0, worst_sigma_deg = 0;
+  for (const ProbePose& p : run.probes) {
+    ASSERT_TRUE(p.rig.ok) << "probe " << p.index << ": " << p.rig.problem;
+    const session::TruthProbe& t = s.truth.probes[p.index];
+    for (const auto& [e, cov] : {std::pair{PoseError(p.rig.T_world_rig, t.T_world_rig), p.rig.covariance},
+                                 std::pair{PoseError(p.T_world_cam, t.T_world_probe), p.covariance}}) {
+      const double chi2 = e.dot(cov.ldlt().solve(e));
+      EXPECT_LT(chi2, 27.86) << "probe " << p.index << ": " << e.tail<3>().norm() * 1e3 << " mm, "
+                             << e.head<3>().norm() * kRadToDeg << " deg";
+    }
+    const Eigen::Matrix<double, 6, 1> e = PoseError(p.T_world_cam, t.T_world_probe);
+    const double chi2 = e.dot(p.covariance.ldlt().solve(e));
+    worst_chi2 = std::max(worst_chi2, chi2);
+    sum_chi2 += chi2;
+    worst_mm = std::max(worst_mm, e.tail<3>().norm() * 1e3);
+    worst_deg = std::max(worst_deg, e.head<3>().norm() * kRadToDeg);
+    worst_sigma_mm = std::max(worst_sigma_mm, std::sqrt(p.covariance.bottomRightCorner<3, 3>().trace()) * 1e3);
+    worst_sigma_deg = std::max(worst_sigma_deg, std::sqrt(p.covariance.topLeftCorner<3, 3>().trace()) * kRadToDeg);
+  }
+  std::printf(
+      "end to end, 30 probes: worst error %.3f mm, %.4f deg (issue bars 1 mm, 0.05 deg: %s); worst σ %.3f mm, "
+      "%.4f deg; χ²(6) worst %.2f, mean %.2f\n",
+      worst_mm, worst_deg, worst_mm < 1 && worst_deg < 0.05 ? "met" : "NOT met", worst_sigma_mm, worst_sigma_deg,
+      worst_chi2, sum_chi2 / run.probes.size());
+  // The written file: every registered probe, no NaN anywhere.
+  const std::vector<std::string> files =
+      WriteRegistrationOutputs(run, *s.studio.rig, cams, rig_cam, "out/calibration.yaml", paths.OutDir());
+  EXPECT_EQ(files.size(), 3u);
+  const std::string yaml = ProbePosesYaml(run, *s.studio.rig, cams, rig_cam, "out/calibration.yaml");
+  EXPECT_EQ(yaml.find("nan"), std::string::npos);
+  EXPECT_NE(yaml.find("num_registered: 30"), std::string::npos);
+  for (const std::string& f : files) EXPECT_TRUE(std::filesystem::exists(paths.OutDir() / f)) << f;
+  std::filesystem::remove_all(s.dir);
+}
+
+}  // namespace
+}  // namespace lightcap::reg
