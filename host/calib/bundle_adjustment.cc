@@ -24,17 +24,6 @@ constexpr double kRayleighMedian = 1.1774100225154747;
 // Above this many free tangent parameters the dense SVD covariance (O(n³)) gives way to sparse QR.
 constexpr int kMaxDenseCovarianceParameters = 2500;
 
-using PoseBlock = std::array<double, 7>;
-
-PoseBlock ToBlock(const Rigid3d& T) {
-  return {T.rotation.w(),    T.rotation.x(),    T.rotation.y(),   T.rotation.z(),
-          T.translation.x(), T.translation.y(), T.translation.z()};
-}
-
-Rigid3d FromBlock(const PoseBlock& b) {
-  return Rigid3d(Eigen::Quaterniond(b[0], b[1], b[2], b[3]), Eigen::Vector3d(b[4], b[5], b[6]));
-}
-
 bool AllFinite(const double* v, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(v[i])) return false;
@@ -95,17 +84,17 @@ class Adjuster {
   Adjuster(const CalibrationData& data, const BundleAdjustmentOptions& options, CalibrationEstimate* estimate)
       : data_(data), options_(options), estimate_(estimate) {
     b_.K = estimate->intrinsics;
-    for (const Rigid3d& T : estimate->T_world_cam) b_.cam.push_back(ToBlock(T));
+    for (const Rigid3d& T : estimate->T_world_cam) b_.cam.push_back(ToPoseBlock(T));
     b_.view.resize(data.NumViews());
     b_.view_has_pose.assign(data.NumViews(), false);
     for (int v = 0; v < data.NumViews(); ++v) {
       if (v < static_cast<int>(estimate->T_world_pattern.size()) && estimate->T_world_pattern[v]) {
-        b_.view[v] = ToBlock(*estimate->T_world_pattern[v]);
+        b_.view[v] = ToPoseBlock(*estimate->T_world_pattern[v]);
         b_.view_has_pose[v] = true;
       }
     }
     if (data.world_reference) {
-      b_.view[data.world_reference->view] = ToBlock(data.world_reference->T_world_pattern);
+      b_.view[data.world_reference->view] = ToPoseBlock(data.world_reference->T_world_pattern);
       b_.view_has_pose[data.world_reference->view] = true;
     }
     state_.resize(data.observations.size());
@@ -439,10 +428,10 @@ class Adjuster {
     }
     // Write back (only finite values ever reach the blocks, see Solve).
     estimate_->intrinsics = b_.K;
-    for (int c = 0; c < nc; ++c) estimate_->T_world_cam[c] = FromBlock(b_.cam[c]);
+    for (int c = 0; c < nc; ++c) estimate_->T_world_cam[c] = FromPoseBlock(b_.cam[c]);
     estimate_->T_world_pattern.resize(nv);
     for (int v = 0; v < nv; ++v) {
-      if (b_.view_has_pose[v]) estimate_->T_world_pattern[v] = FromBlock(b_.view[v]);
+      if (b_.view_has_pose[v]) estimate_->T_world_pattern[v] = FromPoseBlock(b_.view[v]);
     }
     return s;
   }

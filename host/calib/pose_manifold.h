@@ -4,6 +4,10 @@
 #include <ceres/manifold.h>
 #include <ceres/product_manifold.h>
 
+#include <array>
+
+#include "common/geometry/rigid3.h"
+
 namespace lightcap::calib {
 
 // Unit quaternion q = (w, x, y, z) (Ceres' and rotation.h's array order) perturbed on the right:
@@ -27,5 +31,16 @@ class RightQuaternionManifold final : public ceres::Manifold {
 // A pose block of 7 doubles (qw qx qy qz tx ty tz) for T_a_b: rotation perturbed by RightQuaternionManifold (ω in
 // frame b), translation additive (υ in frame a, metres). Tangent order (ωx ωy ωz υx υy υz).
 using PoseManifold = ceres::ProductManifold<RightQuaternionManifold, ceres::EuclideanManifold<3>>;
+
+// The 7 doubles of a PoseManifold block, and back (the quaternion renormalised: Ceres' updates keep it unit only to
+// rounding).
+using PoseBlock = std::array<double, 7>;
+inline PoseBlock ToPoseBlock(const Rigid3d& T) {
+  return {T.rotation.w(),    T.rotation.x(),    T.rotation.y(),   T.rotation.z(),
+          T.translation.x(), T.translation.y(), T.translation.z()};
+}
+inline Rigid3d FromPoseBlock(const PoseBlock& b) {
+  return Rigid3d(Eigen::Quaterniond(b[0], b[1], b[2], b[3]).normalized(), Eigen::Vector3d(b[4], b[5], b[6]));
+}
 
 }  // namespace lightcap::calib

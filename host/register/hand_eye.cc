@@ -31,17 +31,8 @@
 namespace lightcap::host {
 namespace {
 
-using Block7 = std::array<double, 7>;
+using Block7 = calib::PoseBlock;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
-
-Block7 PoseBlock(const Rigid3d& T) {
-  const Eigen::Quaterniond q = T.rotation.normalized();
-  return {q.w(), q.x(), q.y(), q.z(), T.translation.x(), T.translation.y(), T.translation.z()};
-}
-
-Rigid3d PoseOf(const Block7& b) {
-  return Rigid3d(Eigen::Quaterniond(b[0], b[1], b[2], b[3]).normalized(), Eigen::Vector3d(b[4], b[5], b[6]));
-}
 
 // Whitened reprojection of pattern point p_pattern in the probe camera on the rig (docs/registration.md):
 // calib::ReprojectionCost through T_world_cam = T_world_rig · T_rig_cam, r = (Project(K, p_cam) − observed) / σ.
@@ -165,17 +156,15 @@ bool CorrectCircleCentroids(const CameraIntrinsics& camera, const CalibrationPat
 }
 
 // Chordal mean of rotations (sign-aligned quaternion sum) and mean of translations.
+// The mean of the per-station guesses: chordal rotation mean (common/geometry), mean translation.
 Rigid3d MeanPose(const std::vector<Rigid3d>& poses) {
-  Eigen::Vector4d q = Eigen::Vector4d::Zero();
+  std::vector<Eigen::Quaterniond> q;
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  const Eigen::Vector4d ref = poses.front().rotation.coeffs();
   for (const Rigid3d& T : poses) {
-    const Eigen::Vector4d c = T.rotation.coeffs();
-    q += c.dot(ref) < 0 ? -c : c;
+    q.push_back(T.rotation);
     t += T.translation;
   }
-  q.normalize();
-  return Rigid3d(Eigen::Quaterniond(q[3], q[0], q[1], q[2]), t / static_cast<double>(poses.size()));
+  return Rigid3d(AverageRotations(q).value_or(poses.front().rotation), t / static_cast<double>(poses.size()));
 }
 
 std::string LogName(const session::SessionPaths& paths) { return paths.LogDir().string(); }
@@ -424,13 +413,13 @@ HandEyeResult SolveHandEye(const HandEyeInput& in, const HandEyeOptions& options
   if (result.usable_stations == 0) throw InputError("no usable hand-eye station: " + problems);
 
   // The joint problem.
-  Block7 rig_cam = PoseBlock(MeanPose(rig_cam_guesses));
-  Block7 pattern = PoseBlock(T_world_pattern0);
+  Block7 rig_cam = calib::ToPoseBlock(MeanPose(rig_cam_guesses));
+  Block7 pattern = calib::ToPoseBlock(T_world_pattern0);
   std::vector<Block7> rigs(in.stations.size());
   std::vector<Block7> cam_poses(in.witnesses.size());
   std::vector<std::vector<double>> cam_params(in.witnesses.size());
   for (std::size_t c = 0; c < in.witnesses.size(); ++c) {
-    cam_poses[c] = PoseBlock(in.witnesses[c].T_world_cam);
+    cam_poses[c] = calib::ToPoseBlock(in.witnesses[c].T_world_cam);
     cam_params[c] = in.witnesses[c].intrinsics.params;
   }
   std::vector<double> probe_params = in.probe_intrinsics.params;
@@ -448,7 +437,7 @@ HandEyeResult SolveHandEye(const HandEyeInput& in, const HandEyeOptions& options
   for (std::size_t s = 0; s < in.stations.size(); ++s) {
     if (!result.stations[s].used) continue;
     const HandEyeStationInput& st = in.stations[s];
-    rigs[s] = PoseBlock(rig_estimates[s].T_world_rig);
+    rigs[s] = calib::ToPoseBlock(rig_estimates[s].T_world_rig);
     for (const reg::AssignedObservation& a : rig_estimates[s].used) {
       const reg::MarkerObservation& o = st.markers[static_cast<std::size_t>(a.observation)];
       const std::size_t c = static_cast<std::size_t>(o.camera);
@@ -497,8 +486,8 @@ HandEyeResult SolveHandEye(const HandEyeInput& in, const HandEyeOptions& options
   result.iterations = static_cast<int>(summary.iterations.size());
   result.final_cost = summary.final_cost;
   result.residuals = summary.num_residuals;
-  result.T_rig_cam = PoseOf(rig_cam);
-  result.T_world_pattern = PoseOf(pattern);
+  result.T_rig_cam = calib::FromPoseBlock(rig_cam);
+  result.T_world_pattern = calib::FromPoseBlock(pattern);
 
   // RMS per coordinate in pixels: whitened residuals × σ.
   const auto rms = [&](const std::vector<ceres::ResidualBlockId>& ids,
@@ -521,7 +510,7 @@ HandEyeResult SolveHandEye(const HandEyeInput& in, const HandEyeOptions& options
     for (const reg::AssignedObservation& a : rig_estimates[s].used) {
       marker_sigma.push_back(in.stations[s].markers[static_cast<std::size_t>(a.observation)].sigma_px);
     }
-    result.stations[s].T_world_rig = PoseOf(rigs[s]);
+    result.stations[s].T_world_rig = calib::FromPoseBlock(rigs[s]);
     const double sigma = in.stations[s].probe_sigma_px;
     result.stations[s].rms_px = rms(probe_blocks_of[s], [&](std::size_t) { return sigma; });
   }

@@ -19,10 +19,9 @@
 
 #include "common/base/error.h"
 #include "common/geometry/rotation.h"
-#include "common/io/calibration_file.h"
-#include "common/session/session_log.h"
 #include "host/calib/pose_manifold.h"
 #include "host/calib/reprojection_cost.h"
+#include "host/register/rig_geometry.h"
 
 namespace lightcap::reg {
 namespace {
@@ -65,13 +64,6 @@ std::string Cm(double m) {
   return buf;
 }
 
-std::array<double, 7> PoseBlock(const Rigid3d& T) {
-  return {T.rotation.w(),    T.rotation.x(),    T.rotation.y(),   T.rotation.z(),
-          T.translation.x(), T.translation.y(), T.translation.z()};
-}
-Rigid3d PoseFromBlock(const std::array<double, 7>& b) {
-  return Rigid3d(Eigen::Quaterniond(b[0], b[1], b[2], b[3]), Eigen::Vector3d(b[4], b[5], b[6]));
-}
 // T ⊞ (ω, υ): R·Exp(ω), t + υ.
 Rigid3d PlusPose(const Rigid3d& T, const Vec6& d) {
   return Rigid3d(T.rotation * AngleAxisToQuaternion(d.head<3>()), T.translation + d.tail<3>());
@@ -90,7 +82,7 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
 }
 
 // 7×6 ∂(x ⊞ δ)/∂δ of a pose block (calib::PoseManifold).
-Eigen::Matrix<double, 7, 6> PosePlusJacobian(const std::array<double, 7>& x) {
+Eigen::Matrix<double, 7, 6> PosePlusJacobian(const calib::PoseBlock& x) {
   static const calib::PoseManifold manifold;
   Eigen::Matrix<double, 7, 6, Eigen::RowMajor> J;
   manifold.PlusJacobian(x.data(), J.data());
@@ -102,7 +94,7 @@ template <typename CameraModel>
 class PointReprojectionCost {
  public:
   PointReprojectionCost(const Eigen::Vector2d& uv, double sigma_px, const double* intrinsics,
-                        const std::array<double, 7>& T_world_cam)
+                        const calib::PoseBlock& T_world_cam)
       : uv_(uv), inv_sigma_(1.0 / sigma_px), T_world_cam_(T_world_cam) {
     std::copy(intrinsics, intrinsics + CameraModel::kNumParams, intrinsics_.begin());
   }
@@ -121,7 +113,7 @@ class PointReprojectionCost {
     return true;
   }
   static ceres::CostFunction* Create(const Eigen::Vector2d& uv, double sigma_px, const double* intrinsics,
-                                     const std::array<double, 7>& T_world_cam) {
+                                     const calib::PoseBlock& T_world_cam) {
     return new ceres::AutoDiffCostFunction<PointReprojectionCost, 2, 3>(
         new PointReprojectionCost(uv, sigma_px, intrinsics, T_world_cam));
   }
@@ -129,7 +121,7 @@ class PointReprojectionCost {
  private:
   Eigen::Vector2d uv_;
   double inv_sigma_;
-  std::array<double, 7> T_world_cam_;
+  calib::PoseBlock T_world_cam_;
   std::array<double, CameraModel::kNumParams> intrinsics_{};
 };
 
@@ -140,7 +132,7 @@ template <typename CameraModel>
 class RigPoseCost {
  public:
   RigPoseCost(const Eigen::Vector2d& uv, double sigma_px, const Eigen::Vector3d& p_rig, const double* intrinsics,
-              const std::array<double, 7>& T_world_cam)
+              const calib::PoseBlock& T_world_cam)
       : cost_(uv, sigma_px, p_rig), T_world_cam_(T_world_cam) {
     std::copy(intrinsics, intrinsics + CameraModel::kNumParams, intrinsics_.begin());
   }
@@ -152,14 +144,14 @@ class RigPoseCost {
     return cost_(K, cam, T_world_rig, residuals);
   }
   static ceres::CostFunction* Create(const Eigen::Vector2d& uv, double sigma_px, const Eigen::Vector3d& p_rig,
-                                     const double* intrinsics, const std::array<double, 7>& T_world_cam) {
+                                     const double* intrinsics, const calib::PoseBlock& T_world_cam) {
     return new ceres::AutoDiffCostFunction<RigPoseCost, 2, 7>(
         new RigPoseCost(uv, sigma_px, p_rig, intrinsics, T_world_cam));
   }
 
  private:
   calib::ReprojectionCost<CameraModel> cost_;
-  std::array<double, 7> T_world_cam_;
+  calib::PoseBlock T_world_cam_;
   std::array<double, CameraModel::kNumParams> intrinsics_{};
 };
 
@@ -192,72 +184,9 @@ struct Candidate {
 
 // The pre-computed per-camera data of one EstimateRigPose call.
 struct CameraBlocks {
-  std::vector<std::array<double, 7>> pose;
+  std::vector<calib::PoseBlock> pose;
   std::vector<Eigen::Vector3d> centre;
 };
-
-// Least-squares point closest to rays (o_i, d_i), d_i unit: Σ (I − d dᵀ)(X − o) = 0. False when the rays are
-// (nearly) parallel.
-bool IntersectRays(const std::vector<Eigen::Vector3d>& origins, const std::vector<Eigen::Vector3d>& dirs,
-                   Eigen::Vector3d* X) {
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < dirs.size(); ++i) {
-    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - dirs[i] * dirs[i].transpose();
-    A += P;
-    b += P * origins[i];
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-  es.computeDirect(A, Eigen::EigenvaluesOnly);
-  if (es.eigenvalues()(0) < 1e-8 * dirs.size()) return false;  // parallel rays: no depth
-  *X = A.ldlt().solve(b);
-  return X->allFinite();
-}
-
-double RayDistance(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& X, double* depth) {
-  const Eigen::Vector3d v = X - o;
-  *depth = v.dot(d);
-  return (v - *depth * d).norm();
-}
-
-// Rigid (no scale) Umeyama fit dst ≈ T·src; max residual in *max_residual.
-bool FitRigid(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst, Rigid3d* T,
-              double* max_residual, std::vector<double>* residuals = nullptr) {
-  const int n = static_cast<int>(src.size());
-  Eigen::Matrix3Xd S(3, n), D(3, n);
-  for (int i = 0; i < n; ++i) {
-    S.col(i) = src[i];
-    D.col(i) = dst[i];
-  }
-  const Eigen::Matrix4d M = Eigen::umeyama(S, D, false);
-  if (!M.allFinite()) return false;
-  Rigid3d fit;
-  if (!Rigid3d::FromMatrix4(M, &fit, nullptr, 1e-6)) return false;
-  *T = fit;
-  *max_residual = 0;
-  if (residuals) residuals->clear();
-  for (int i = 0; i < n; ++i) {
-    const double r = (fit * src[i] - dst[i]).norm();
-    *max_residual = std::max(*max_residual, r);
-    if (residuals) residuals->push_back(r);
-  }
-  return true;
-}
-
-// Largest distance of the points from their best-fit line.
-double LineDeviation(const std::vector<Eigen::Vector3d>& pts) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : pts) mean += p;
-  mean /= static_cast<double>(pts.size());
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (const auto& p : pts) C += (p - mean) * (p - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-  es.computeDirect(C);
-  const Eigen::Vector3d axis = es.eigenvectors().col(2);
-  double dev = 0;
-  for (const auto& p : pts) dev = std::max(dev, ((p - mean) - (p - mean).dot(axis) * axis).norm());
-  return dev;
-}
 
 // Whitened residual (2) and its Jacobians in the tangent spaces: rig pose (2×6), camera pose (2×6), intrinsics (2×N).
 struct Linearised {
@@ -269,7 +198,7 @@ struct Linearised {
 
 template <typename Model>
 bool LineariseT(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-                const std::array<double, 7>& cam_block, const std::array<double, 7>& rig_block, Linearised* out) {
+                const calib::PoseBlock& cam_block, const calib::PoseBlock& rig_block, Linearised* out) {
   std::unique_ptr<ceres::CostFunction> cost(calib::ReprojectionCost<Model>::Create(o.uv_px, o.sigma_px, p_rig));
   const double* params[3] = {cam.intrinsics.params.data(), cam_block.data(), rig_block.data()};
   Eigen::Matrix<double, 2, Model::kNumParams, Eigen::RowMajor> JK;
@@ -283,14 +212,14 @@ bool LineariseT(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const 
 }
 
 bool Linearise(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-               const std::array<double, 7>& cam_block, const std::array<double, 7>& rig_block, Linearised* out) {
+               const calib::PoseBlock& cam_block, const calib::PoseBlock& rig_block, Linearised* out) {
   return std::visit(
       [&](const auto& m) { return LineariseT<std::decay_t<decltype(m)>>(o, p_rig, cam, cam_block, rig_block, out); },
       cam.intrinsics.model);
 }
 
 ceres::CostFunction* PoseCost(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-                              const std::array<double, 7>& cam_block) {
+                              const calib::PoseBlock& cam_block) {
   return std::visit(
       [&](const auto& m) -> ceres::CostFunction* {
         return RigPoseCost<std::decay_t<decltype(m)>>::Create(o.uv_px, o.sigma_px, p_rig, cam.intrinsics.params.data(),
@@ -303,7 +232,7 @@ ceres::CostFunction* PoseCost(const MarkerObservation& o, const Eigen::Vector3d&
 // Jets directly (no cost-function allocation on this hot path).
 template <typename Model>
 bool LineariseRigT(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-                   const std::array<double, 7>& cam_block, const std::array<double, 7>& rig_block, Eigen::Vector2d* r,
+                   const calib::PoseBlock& cam_block, const calib::PoseBlock& rig_block, Eigen::Vector2d* r,
                    Eigen::Matrix<double, 2, 6>* J) {
   using Jet = ceres::Jet<double, 7>;
   const RigPoseCost<Model> cost(o.uv_px, o.sigma_px, p_rig, cam.intrinsics.params.data(), cam_block);
@@ -320,7 +249,7 @@ bool LineariseRigT(const MarkerObservation& o, const Eigen::Vector3d& p_rig, con
 }
 
 bool LineariseRig(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-                  const std::array<double, 7>& cam_block, const std::array<double, 7>& rig_block, Eigen::Vector2d* r,
+                  const calib::PoseBlock& cam_block, const calib::PoseBlock& rig_block, Eigen::Vector2d* r,
                   Eigen::Matrix<double, 2, 6>* J) {
   return std::visit(
       [&](const auto& m) {
@@ -330,7 +259,7 @@ bool LineariseRig(const MarkerObservation& o, const Eigen::Vector3d& p_rig, cons
 }
 
 ceres::CostFunction* PointCost(const MarkerObservation& o, const WitnessCamera& cam,
-                               const std::array<double, 7>& cam_block) {
+                               const calib::PoseBlock& cam_block) {
   return std::visit(
       [&](const auto& m) -> ceres::CostFunction* {
         return PointReprojectionCost<std::decay_t<decltype(m)>>::Create(o.uv_px, o.sigma_px,
@@ -361,7 +290,7 @@ bool RefineOnSubset(const Rig& rig, const std::vector<WitnessCamera>& cams, cons
   for (int iter = 0; iter < 1; ++iter) {
     Mat6 H = Mat6::Zero();
     Vec6 g = Vec6::Zero();
-    const std::array<double, 7> rb = PoseBlock(*T);
+    const calib::PoseBlock rb = calib::ToPoseBlock(*T);
     // One linearisation per (camera, marker) (σ = 1, projection in pixels), as in the covariance.
     std::map<std::pair<int, int>, std::pair<Eigen::Vector2d, Eigen::Matrix<double, 2, 6>>> cache;
     for (const AssignedObservation& a : subset) {
@@ -750,7 +679,7 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
   for (int m = 0; m < num_markers; ++m)
     for (int pi : preps_of_marker[m])
       if (!preps[pi].rejected) assigned.push_back({preps[pi].obs, m});
-  std::array<double, 7> rig_block = PoseBlock(T);
+  calib::PoseBlock rig_block = calib::ToPoseBlock(T);
   for (int round = 0; round < 3; ++round) {
     ceres::Problem::Options po;
     po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -763,7 +692,7 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
     }
     problem.SetManifold(rig_block.data(), &manifold);
     ceres::Solver::Summary summary;
-    const std::array<double, 7> start = rig_block;
+    const calib::PoseBlock start = rig_block;
     ceres::Solve(solver, &problem, &summary);
     if (!summary.IsSolutionUsable() ||
         !std::all_of(rig_block.begin(), rig_block.end(), [](double v) { return std::isfinite(v); })) {
@@ -771,7 +700,7 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
       if (round == 0) return fail("the rig pose refinement failed: " + summary.message);
     }
     // Outliers against the refined pose.
-    const Rigid3d T_ref = PoseFromBlock(rig_block);
+    const Rigid3d T_ref = calib::FromPoseBlock(rig_block);
     std::vector<AssignedObservation> kept;
     for (const AssignedObservation& a : assigned) {
       const MarkerObservation& o = obs[a.observation];
@@ -790,7 +719,7 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
     assigned = std::move(kept);
     if (!changed) break;
   }
-  T = PoseFromBlock(rig_block);
+  T = calib::FromPoseBlock(rig_block);
 
   // Residuals, RMS, and the covariance: H⁻¹ of the whitened problem plus the witnesses' propagated covariance.
   Mat6 H = Mat6::Zero();
@@ -917,93 +846,6 @@ bool RegistrationOptions::Check(std::string* why) const {
   return true;
 }
 
-std::vector<WitnessCamera> LoadWitnessCameras(const std::filesystem::path& calibration_yaml, const Studio& studio) {
-  const MultiCameraCalibration calibration = ReadCalibrationFile(calibration_yaml);
-  std::vector<WitnessCamera> cams;
-  for (const StudioCamera* sc : studio.CamerasWithRole(CameraRole::kWitness)) {
-    const CalibratedCamera* cc = calibration.FindCamera(sc->id);
-    if (cc == nullptr) continue;  // not calibrated: takes no part
-    WitnessCamera w;
-    w.id = sc->id;
-    w.unit_id = sc->unit_id;
-    w.intrinsics = cc->intrinsics;
-    w.T_world_cam = cc->T_world_cam;
-    if (cc->pose_sigma) w.pose_sigma = *cc->pose_sigma;
-    w.intrinsics_sigma = cc->intrinsics_sigma;
-    cams.push_back(std::move(w));
-  }
-  if (cams.empty()) {
-    throw InputError(InputLocation{calibration_yaml.string(), 0, "cameras"},
-                     "no witness camera of the studio is calibrated in this file");
-  }
-  return cams;
-}
-
-MarkerLog::MarkerLog(const session::SessionPaths& paths, const std::vector<WitnessCamera>& cameras,
-                     double default_sigma_px) {
-  std::map<std::string, int> camera_of_id;
-  std::map<std::string, int> camera_of_unit;
-  for (std::size_t c = 0; c < cameras.size(); ++c) {
-    camera_of_id[cameras[c].id] = static_cast<int>(c);
-    if (!cameras[c].unit_id.empty()) camera_of_unit[cameras[c].unit_id] = static_cast<int>(c);
-  }
-  session::SessionLogReader reader(paths);
-  v1::SessionRecord record;
-  while (reader.Next(&record)) {
-    if (!record.has_envelope()) continue;
-    const v1::Envelope& env = record.envelope();
-    const std::string& unit = env.header().unit_id();
-    if (env.has_hello()) {
-      const auto it = camera_of_id.find(env.hello().camera_id());
-      if (it != camera_of_id.end()) {
-        camera_of_unit[unit] = it->second;
-      } else {
-        camera_of_unit.erase(unit);
-      }
-      continue;
-    }
-    if (!env.has_features() || env.features().markers_size() == 0) continue;
-    const auto cam = camera_of_unit.find(unit);
-    if (cam == camera_of_unit.end()) continue;
-    for (const v1::MarkerDetection& d : env.features().markers()) {
-      MarkerObservation o;
-      o.camera = cam->second;
-      o.color_class = d.color_class();
-      o.uv_px = Eigen::Vector2d(d.x(), d.y());
-      o.sigma_px = d.sigma_px() > 0 && std::isfinite(d.sigma_px()) ? d.sigma_px() : default_sigma_px;
-      o.capture_timestamp_ns = env.header().capture_timestamp_ns();
-      o.frame_index = env.features().frame_index();
-      observations_.push_back(std::move(o));
-    }
-  }
-  std::stable_sort(observations_.begin(), observations_.end(),
-                   [](const auto& a, const auto& b) { return a.capture_timestamp_ns < b.capture_timestamp_ns; });
-}
-
-MarkerLog::MarkerLog(std::vector<MarkerObservation> observations) : observations_(std::move(observations)) {
-  std::stable_sort(observations_.begin(), observations_.end(),
-                   [](const auto& a, const auto& b) { return a.capture_timestamp_ns < b.capture_timestamp_ns; });
-}
-
-std::vector<MarkerObservation> MarkerLog::Window(int64_t begin_ns, int64_t end_ns) const {
-  const auto lo = std::lower_bound(observations_.begin(), observations_.end(), begin_ns,
-                                   [](const MarkerObservation& o, int64_t t) { return o.capture_timestamp_ns < t; });
-  const auto hi = std::upper_bound(observations_.begin(), observations_.end(), end_ns,
-                                   [](int64_t t, const MarkerObservation& o) { return t < o.capture_timestamp_ns; });
-  return lo < hi ? std::vector<MarkerObservation>(lo, hi) : std::vector<MarkerObservation>{};
-}
-
-std::vector<MarkerObservation> MarkerLog::Window(int64_t center_ns, double window_s) const {
-  const int64_t half = static_cast<int64_t>(std::llround(0.5 * window_s * 1e9));
-  return Window(center_ns - half, center_ns + half);
-}
-
-std::vector<MarkerObservation> ReadMarkerObservations(const session::SessionPaths& paths,
-                                                      const std::vector<WitnessCamera>& cameras, int64_t begin_ns,
-                                                      int64_t end_ns) {
-  return MarkerLog(paths, cameras).Window(begin_ns, end_ns);
-}
-
 RigPoseEstimate EstimateRigPose(const Rig& rig, const std::vector<WitnessCamera>& cams,
                                 const std::vector<MarkerObservation>& obs, const RegistrationOptions& options) {
   RigPoseEstimate failed;
@@ -1025,7 +867,7 @@ RigPoseEstimate EstimateRigPose(const Rig& rig, const std::vector<WitnessCamera>
       failed.problem = "witness camera " + c.id + ": " + (bad.empty() ? "pose_sigma is not finite" : bad);
       return failed;
     }
-    blocks.pose.push_back(PoseBlock(c.T_world_cam));
+    blocks.pose.push_back(calib::ToPoseBlock(c.T_world_cam));
     blocks.centre.push_back(c.T_world_cam.translation);
   }
   // Observations in time order (the tracks link consecutive frames); bad camera indices out.
