@@ -4,8 +4,8 @@ set(calib_sources calib/calibration_data.cc calib/pose_manifold.cc calib/bundle_
                   calib/image_observations.cc calib/extrinsics_init.cc calib/calibrator.cc calib/pose_conversion.cc
                   calib/calibration_model.cc calib/synthetic_scene.cc calib/session_input.cc
                   calib/calibration_report.cc)
-set(register_sources register/rig_registration.cc register/rig_geometry.cc register/marker_log.cc
-                     register/probe_registration.cc register/hand_eye.cc)
+set(register_sources register/rig_registration.cc register/rig_geometry.cc register/rig_costs.cc
+                     register/marker_log.cc register/probe_registration.cc register/hand_eye.cc)
 set(report_sources report/plot.cc)
 lightcap_add_library(host
   SOURCES ${calib_sources} ${register_sources} ${report_sources}

@@ -1,4 +1,5 @@
-// Geometry of registration: rays, their intersection, rigid fits of point sets, collinearity.
+// Geometry of registration: rays, their intersection, rigid fits of point sets, collinearity; the probe pose
+// composed with its covariance (ComposeProbePose, rig_registration.h).
 #include "host/register/rig_geometry.h"
 
 #include <Eigen/Dense>
@@ -6,7 +7,18 @@
 
 #include <algorithm>
 
+#include "host/register/rig_registration.h"
+
 namespace lightcap::reg {
+namespace {
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+}  // namespace
 
 // Least-squares point closest to rays (o_i, d_i), d_i unit: Σ (I − d dᵀ)(X − o) = 0. False when the rays are
 // (nearly) parallel.
@@ -69,6 +81,24 @@ double LineDeviation(const std::vector<Eigen::Vector3d>& pts) {
   double dev = 0;
   for (const auto& p : pts) dev = std::max(dev, ((p - mean) - (p - mean).dot(axis) * axis).norm());
   return dev;
+}
+
+void ComposeProbePose(const Rigid3d& T_world_rig, const Eigen::Matrix<double, 6, 6>& cov_world_rig,
+                      const Rigid3d& T_rig_cam, const Eigen::Matrix<double, 6, 6>& cov_rig_cam, Rigid3d* T_world_cam,
+                      Eigen::Matrix<double, 6, 6>* cov_world_cam) {
+  // R_wc·Exp(ω) = R_wr·Exp(ω_r)·R_rc·Exp(ω_c) ⇒ ω ≈ R_rcᵀ·ω_r + ω_c;
+  // t_wc + υ = R_wr·Exp(ω_r)·(t_rc + υ_c) + t_wr + υ_r ⇒ υ ≈ υ_r − R_wr·[t_rc]×·ω_r + R_wr·υ_c.
+  *T_world_cam = T_world_rig * T_rig_cam;
+  const Eigen::Matrix3d R_wr = T_world_rig.rotation.toRotationMatrix();
+  const Eigen::Matrix3d R_rc = T_rig_cam.rotation.toRotationMatrix();
+  Eigen::Matrix<double, 6, 6> Jr = Eigen::Matrix<double, 6, 6>::Zero(), Jc = Eigen::Matrix<double, 6, 6>::Zero();
+  Jr.topLeftCorner<3, 3>() = R_rc.transpose();
+  Jr.bottomLeftCorner<3, 3>() = -R_wr * Skew(T_rig_cam.translation);
+  Jr.bottomRightCorner<3, 3>().setIdentity();
+  Jc.topLeftCorner<3, 3>().setIdentity();
+  Jc.bottomRightCorner<3, 3>() = R_wr;
+  Eigen::Matrix<double, 6, 6> cov = Jr * cov_world_rig * Jr.transpose() + Jc * cov_rig_cam * Jc.transpose();
+  *cov_world_cam = 0.5 * (cov + cov.transpose());
 }
 
 }  // namespace lightcap::reg

@@ -21,6 +21,7 @@
 #include "common/geometry/rotation.h"
 #include "host/calib/pose_manifold.h"
 #include "host/calib/reprojection_cost.h"
+#include "host/register/rig_costs.h"
 #include "host/register/rig_geometry.h"
 
 namespace lightcap::reg {
@@ -53,15 +54,17 @@ constexpr double kHuberSigma = 3.0;
 
 bool Finite(const Eigen::MatrixXd& m) { return m.allFinite(); }
 
-std::string Mm(double m) {
+// A length for messages, e.g. Length(0.0142, "mm") = "14.2 mm" (units "mm" or "cm").
+std::string Length(double m, const char* unit) {
   char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.1f mm", m * 1e3);
+  std::snprintf(buf, sizeof(buf), "%.1f %s", unit[0] == 'c' ? m * 1e2 : m * 1e3, unit);
   return buf;
 }
-std::string Cm(double m) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.1f cm", m * 1e2);
-  return buf;
+
+// The one-line problem of a capture whose rig moved by motion_m over the window.
+std::string MovedProblem(double motion_m, const RegistrationOptions& options) {
+  return "the rig moved " + Length(motion_m, "mm") + " during the capture window (limit " +
+         Length(options.max_motion_m, "mm") + ")";
 }
 
 // T ⊞ (ω, υ): R·Exp(ω), t + υ.
@@ -75,86 +78,6 @@ Vec6 MinusPose(const Rigid3d& T2, const Rigid3d& T1) {
   d.tail<3>() = T2.translation - T1.translation;
   return d;
 }
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
-
-// 7×6 ∂(x ⊞ δ)/∂δ of a pose block (calib::PoseManifold).
-Eigen::Matrix<double, 7, 6> PosePlusJacobian(const calib::PoseBlock& x) {
-  static const calib::PoseManifold manifold;
-  Eigen::Matrix<double, 7, 6, Eigen::RowMajor> J;
-  manifold.PlusJacobian(x.data(), J.data());
-  return J;
-}
-
-// Whitened reprojection error of a world point seen by a fixed camera: the triangulation cost.
-template <typename CameraModel>
-class PointReprojectionCost {
- public:
-  PointReprojectionCost(const Eigen::Vector2d& uv, double sigma_px, const double* intrinsics,
-                        const calib::PoseBlock& T_world_cam)
-      : uv_(uv), inv_sigma_(1.0 / sigma_px), T_world_cam_(T_world_cam) {
-    std::copy(intrinsics, intrinsics + CameraModel::kNumParams, intrinsics_.begin());
-  }
-  template <typename T>
-  bool operator()(const T* p_world, T* residuals) const {
-    const T d[3] = {p_world[0] - T(T_world_cam_[4]), p_world[1] - T(T_world_cam_[5]), p_world[2] - T(T_world_cam_[6])};
-    const T q_cam_world[4] = {T(T_world_cam_[0]), T(-T_world_cam_[1]), T(-T_world_cam_[2]), T(-T_world_cam_[3])};
-    T p_cam[3];
-    lightcap::QuaternionRotatePoint(q_cam_world, d, p_cam);
-    T K[CameraModel::kNumParams];
-    for (int i = 0; i < CameraModel::kNumParams; ++i) K[i] = T(intrinsics_[i]);
-    T uv[2];
-    if (!CameraModel::Project(K, p_cam, uv)) return false;
-    residuals[0] = (uv[0] - T(uv_.x())) * T(inv_sigma_);
-    residuals[1] = (uv[1] - T(uv_.y())) * T(inv_sigma_);
-    return true;
-  }
-  static ceres::CostFunction* Create(const Eigen::Vector2d& uv, double sigma_px, const double* intrinsics,
-                                     const calib::PoseBlock& T_world_cam) {
-    return new ceres::AutoDiffCostFunction<PointReprojectionCost, 2, 3>(
-        new PointReprojectionCost(uv, sigma_px, intrinsics, T_world_cam));
-  }
-
- private:
-  Eigen::Vector2d uv_;
-  double inv_sigma_;
-  calib::PoseBlock T_world_cam_;
-  std::array<double, CameraModel::kNumParams> intrinsics_{};
-};
-
-// The rig-pose residual of calib::ReprojectionCost with the witness's intrinsics and pose held in the functor, so that
-// the Jets carry the rig pose's 7 parameters only (the witnesses are fixed while solving; their Jacobians are taken
-// once, for the covariance, with the full ReprojectionCost).
-template <typename CameraModel>
-class RigPoseCost {
- public:
-  RigPoseCost(const Eigen::Vector2d& uv, double sigma_px, const Eigen::Vector3d& p_rig, const double* intrinsics,
-              const calib::PoseBlock& T_world_cam)
-      : cost_(uv, sigma_px, p_rig), T_world_cam_(T_world_cam) {
-    std::copy(intrinsics, intrinsics + CameraModel::kNumParams, intrinsics_.begin());
-  }
-  template <typename T>
-  bool operator()(const T* T_world_rig, T* residuals) const {
-    T K[CameraModel::kNumParams], cam[7];
-    for (int i = 0; i < CameraModel::kNumParams; ++i) K[i] = T(intrinsics_[i]);
-    for (int i = 0; i < 7; ++i) cam[i] = T(T_world_cam_[i]);
-    return cost_(K, cam, T_world_rig, residuals);
-  }
-  static ceres::CostFunction* Create(const Eigen::Vector2d& uv, double sigma_px, const Eigen::Vector3d& p_rig,
-                                     const double* intrinsics, const calib::PoseBlock& T_world_cam) {
-    return new ceres::AutoDiffCostFunction<RigPoseCost, 2, 7>(
-        new RigPoseCost(uv, sigma_px, p_rig, intrinsics, T_world_cam));
-  }
-
- private:
-  calib::ReprojectionCost<CameraModel> cost_;
-  calib::PoseBlock T_world_cam_;
-  std::array<double, CameraModel::kNumParams> intrinsics_{};
-};
-
 // One usable observation: its world ray.
 struct Prep {
   int obs = -1;
@@ -187,86 +110,6 @@ struct CameraBlocks {
   std::vector<calib::PoseBlock> pose;
   std::vector<Eigen::Vector3d> centre;
 };
-
-// Whitened residual (2) and its Jacobians in the tangent spaces: rig pose (2×6), camera pose (2×6), intrinsics (2×N).
-struct Linearised {
-  Eigen::Vector2d r = Eigen::Vector2d::Zero();
-  Eigen::Matrix<double, 2, 6> J_rig;
-  Eigen::Matrix<double, 2, 6> J_cam;
-  Eigen::MatrixXd J_K;
-};
-
-template <typename Model>
-bool LineariseT(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-                const calib::PoseBlock& cam_block, const calib::PoseBlock& rig_block, Linearised* out) {
-  std::unique_ptr<ceres::CostFunction> cost(calib::ReprojectionCost<Model>::Create(o.uv_px, o.sigma_px, p_rig));
-  const double* params[3] = {cam.intrinsics.params.data(), cam_block.data(), rig_block.data()};
-  Eigen::Matrix<double, 2, Model::kNumParams, Eigen::RowMajor> JK;
-  Eigen::Matrix<double, 2, 7, Eigen::RowMajor> Jc, Jr;
-  double* jac[3] = {JK.data(), Jc.data(), Jr.data()};
-  if (!cost->Evaluate(params, out->r.data(), jac)) return false;
-  out->J_rig = Jr * PosePlusJacobian(rig_block);
-  out->J_cam = Jc * PosePlusJacobian(cam_block);
-  out->J_K = JK;
-  return out->r.allFinite() && out->J_rig.allFinite() && out->J_cam.allFinite() && out->J_K.allFinite();
-}
-
-bool Linearise(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-               const calib::PoseBlock& cam_block, const calib::PoseBlock& rig_block, Linearised* out) {
-  return std::visit(
-      [&](const auto& m) { return LineariseT<std::decay_t<decltype(m)>>(o, p_rig, cam, cam_block, rig_block, out); },
-      cam.intrinsics.model);
-}
-
-ceres::CostFunction* PoseCost(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-                              const calib::PoseBlock& cam_block) {
-  return std::visit(
-      [&](const auto& m) -> ceres::CostFunction* {
-        return RigPoseCost<std::decay_t<decltype(m)>>::Create(o.uv_px, o.sigma_px, p_rig, cam.intrinsics.params.data(),
-                                                              cam_block);
-      },
-      cam.intrinsics.model);
-}
-
-// Whitened residual and its 2×6 Jacobian in the rig pose's tangent space (witnesses fixed): the functor evaluated on
-// Jets directly (no cost-function allocation on this hot path).
-template <typename Model>
-bool LineariseRigT(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-                   const calib::PoseBlock& cam_block, const calib::PoseBlock& rig_block, Eigen::Vector2d* r,
-                   Eigen::Matrix<double, 2, 6>* J) {
-  using Jet = ceres::Jet<double, 7>;
-  const RigPoseCost<Model> cost(o.uv_px, o.sigma_px, p_rig, cam.intrinsics.params.data(), cam_block);
-  Jet x[7], res[2];
-  for (int i = 0; i < 7; ++i) x[i] = Jet(rig_block[i], i);
-  if (!cost(x, res)) return false;
-  Eigen::Matrix<double, 2, 7> Jr;
-  for (int k = 0; k < 2; ++k) {
-    (*r)(k) = res[k].a;
-    Jr.row(k) = res[k].v.transpose();
-  }
-  *J = Jr * PosePlusJacobian(rig_block);
-  return r->allFinite() && J->allFinite();
-}
-
-bool LineariseRig(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-                  const calib::PoseBlock& cam_block, const calib::PoseBlock& rig_block, Eigen::Vector2d* r,
-                  Eigen::Matrix<double, 2, 6>* J) {
-  return std::visit(
-      [&](const auto& m) {
-        return LineariseRigT<std::decay_t<decltype(m)>>(o, p_rig, cam, cam_block, rig_block, r, J);
-      },
-      cam.intrinsics.model);
-}
-
-ceres::CostFunction* PointCost(const MarkerObservation& o, const WitnessCamera& cam,
-                               const calib::PoseBlock& cam_block) {
-  return std::visit(
-      [&](const auto& m) -> ceres::CostFunction* {
-        return PointReprojectionCost<std::decay_t<decltype(m)>>::Create(o.uv_px, o.sigma_px,
-                                                                        cam.intrinsics.params.data(), cam_block);
-      },
-      cam.intrinsics.model);
-}
 
 ceres::Solver::Options SmallSolverOptions() {
   ceres::Solver::Options s;
@@ -589,7 +432,7 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
       std::string bad;
       for (int m = 0; m < num_markers; ++m)
         if (best_bad_residuals[m] > kKabschTolerance_m) bad += (bad.empty() ? "" : ", ") + rig.markers[m].id;
-      return fail("inconsistent geometry: the best assignment leaves a " + Cm(best_bad_residual) +
+      return fail("inconsistent geometry: the best assignment leaves a " + Length(best_bad_residual, "cm") +
                   " Kabsch residual (markers " + bad + ")");
     }
     return fail(std::to_string(found_ids.size()) + " of " + std::to_string(num_markers) + " markers found" +
@@ -823,7 +666,7 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
       const double chi2 = d.dot((C1 + C2).ldlt().solve(d));
       if (e.motion_m > options.max_motion_m && chi2 > kMotionChi2) {
         const double motion = e.motion_m;
-        fail("the rig moved " + Mm(motion) + " during the capture window (limit " + Mm(options.max_motion_m) + ")");
+        fail(MovedProblem(motion, options));
         e.motion_m = motion;
         return out;
       }
@@ -928,30 +771,12 @@ RigPoseEstimate EstimateRigPose(const Rig& rig, const std::vector<WitnessCamera>
     }
     if (moved) {
       RigPoseEstimate m = failed;
-      m.problem = "the rig moved " + Mm(worst) + " during the capture window (limit " + Mm(options.max_motion_m) + ")";
+      m.problem = MovedProblem(worst, options);
       m.motion_m = worst;
       return m;
     }
   }
   return main.estimate;
-}
-
-void ComposeProbePose(const Rigid3d& T_world_rig, const Eigen::Matrix<double, 6, 6>& cov_world_rig,
-                      const Rigid3d& T_rig_cam, const Eigen::Matrix<double, 6, 6>& cov_rig_cam, Rigid3d* T_world_cam,
-                      Eigen::Matrix<double, 6, 6>* cov_world_cam) {
-  // R_wc·Exp(ω) = R_wr·Exp(ω_r)·R_rc·Exp(ω_c) ⇒ ω ≈ R_rcᵀ·ω_r + ω_c;
-  // t_wc + υ = R_wr·Exp(ω_r)·(t_rc + υ_c) + t_wr + υ_r ⇒ υ ≈ υ_r − R_wr·[t_rc]×·ω_r + R_wr·υ_c.
-  *T_world_cam = T_world_rig * T_rig_cam;
-  const Eigen::Matrix3d R_wr = T_world_rig.rotation.toRotationMatrix();
-  const Eigen::Matrix3d R_rc = T_rig_cam.rotation.toRotationMatrix();
-  Mat6 Jr = Mat6::Zero(), Jc = Mat6::Zero();
-  Jr.topLeftCorner<3, 3>() = R_rc.transpose();
-  Jr.bottomLeftCorner<3, 3>() = -R_wr * Skew(T_rig_cam.translation);
-  Jr.bottomRightCorner<3, 3>().setIdentity();
-  Jc.topLeftCorner<3, 3>().setIdentity();
-  Jc.bottomRightCorner<3, 3>() = R_wr;
-  Mat6 cov = Jr * cov_world_rig * Jr.transpose() + Jc * cov_rig_cam * Jc.transpose();
-  *cov_world_cam = 0.5 * (cov + cov.transpose());
 }
 
 }  // namespace lightcap::reg
