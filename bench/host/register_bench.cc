@@ -1,4 +1,4 @@
-// Probe registration, 200 probes × 6 witnesses × 5 frames (the default studio's rig and cameras): lightcap's
+// Probe registration, 200 probes × 6 witnesses × 30 frames (the default studio's rig and cameras): lightcap's
 // EstimateRigPose (identity by geometry, triangulation + Ceres refinement, pose on the reprojection error, covariance)
 // against an OpenCV chain on the same observations: cv::undistortPoints, cv::triangulatePoints from the two
 // cameras that see each marker best, repeated colours paired by trying every permutation, Kabsch (no refinement, no
@@ -23,7 +23,7 @@ namespace lightcap::reg {
 namespace {
 
 constexpr int kProbes = 200;
-constexpr int kFrames = 5;
+constexpr int kFrames = 30;  // 1 s at 30 fps: the default window
 constexpr double kSigmaPx = 0.3;
 
 struct Scene {

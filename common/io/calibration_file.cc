@@ -62,6 +62,22 @@ std::optional<Problem> IntrinsicsProblem(const CameraIntrinsics& in, const std::
   return std::nullopt;
 }
 
+std::optional<Problem> JointCovarianceProblem(const MultiCameraCalibration& calibration) {
+  if (!calibration.joint_covariance) return std::nullopt;
+  const Eigen::MatrixXd& c = *calibration.joint_covariance;
+  const int n = calibration.JointCovarianceOffset(calibration.cameras.size());
+  if (c.rows() != n || c.cols() != n) {
+    return Problem{"joint_covariance", "expected a " + std::to_string(n) + "x" + std::to_string(n) +
+                                           " matrix (6 + intrinsics per camera), got " + std::to_string(c.rows()) +
+                                           "x" + std::to_string(c.cols())};
+  }
+  if (!c.allFinite()) return Problem{"joint_covariance", "values must be finite"};
+  const double scale = std::max(1e-300, c.diagonal().cwiseAbs().maxCoeff());
+  if ((c - c.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) return Problem{"joint_covariance", "not symmetric"};
+  if (n > 0 && c.diagonal().minCoeff() < 0.0) return Problem{"joint_covariance", "negative variance on the diagonal"};
+  return std::nullopt;
+}
+
 std::optional<Problem> CalibrationProblem(const MultiCameraCalibration& calibration) {
   for (std::size_t i = 0; i < calibration.cameras.size(); ++i) {
     const CalibratedCamera& cam = calibration.cameras[i];
@@ -94,7 +110,7 @@ std::optional<Problem> CalibrationProblem(const MultiCameraCalibration& calibrat
       return Problem{base + ".num_observations", "must be ≥ 0, got " + std::to_string(*cam.num_observations)};
     }
   }
-  return std::nullopt;
+  return JointCovarianceProblem(calibration);
 }
 
 // --- Writing -------------------------------------------------------------------------------------------------
@@ -289,7 +305,7 @@ MultiCameraCalibration ParseMulti(const cv::FileStorage& fs, const std::string& 
   if (format != kCalibrationFormat) {
     r.Fail("format", "expected '" + std::string(kCalibrationFormat) + "', got '" + format + "'");
   }
-  r.CheckKeys(root, "", {"format", "num_cameras", "cameras"});
+  r.CheckKeys(root, "", {"format", "num_cameras", "cameras", "joint_covariance"});
   const int num_cameras = r.Int(root["num_cameras"], "num_cameras");
   const cv::FileNode cameras = root["cameras"];
   if (NodeReader::Absent(cameras)) r.Fail("cameras", "missing required node");
@@ -338,6 +354,13 @@ MultiCameraCalibration ParseMulti(const cv::FileStorage& fs, const std::string& 
       cam.num_observations = r.Int(node["num_observations"], base + ".num_observations");
     }
     out.cameras.push_back(std::move(cam));
+  }
+  if (!NodeReader::Absent(root["joint_covariance"])) {
+    const cv::Mat c = r.Matrix(root["joint_covariance"], "joint_covariance");
+    Eigen::MatrixXd m(c.rows, c.cols);
+    for (int row = 0; row < c.rows; ++row)
+      for (int col = 0; col < c.cols; ++col) m(row, col) = c.at<double>(row, col);
+    out.joint_covariance = std::move(m);
   }
   if (auto p = CalibrationProblem(out)) r.Fail(p->field, p->problem);
   return out;
@@ -413,7 +436,21 @@ void WriteCalibrationFile(const MultiCameraCalibration& calibration, const std::
       fs << "}";
     }
     fs << "]";
+    if (calibration.joint_covariance) {
+      const Eigen::MatrixXd& c = *calibration.joint_covariance;
+      cv::Mat m(static_cast<int>(c.rows()), static_cast<int>(c.cols()), CV_64F);
+      for (int row = 0; row < m.rows; ++row)
+        for (int col = 0; col < m.cols; ++col) m.at<double>(row, col) = NoNegativeZero(c(row, col));
+      fs << "joint_covariance" << m;
+    }
   });
+}
+
+int MultiCameraCalibration::JointCovarianceOffset(std::size_t i) const {
+  int offset = 0;
+  for (std::size_t j = 0; j < i && j < cameras.size(); ++j)
+    offset += 6 + static_cast<int>(cameras[j].intrinsics.params.size());
+  return offset;
 }
 
 MultiCameraCalibration ReadCalibrationFile(const std::filesystem::path& path) {

@@ -50,6 +50,12 @@ struct CalibratedCamera {
 // The content of a calibration.yaml.
 struct MultiCameraCalibration {
   std::vector<CalibratedCamera> cameras;
+  // The joint covariance of every camera's parameters (cross terms between cameras and between a camera's pose and
+  // intrinsics included): per camera in `cameras` order, its pose tangent (ωx ωy ωz υx υy υz, as pose_sigma) then
+  // its intrinsics.params; n = Σ (6 + params) rows. Square, symmetric, finite, diagonal ≥ 0. Absent = σs only.
+  std::optional<Eigen::MatrixXd> joint_covariance;
+  // First row of camera i's block in joint_covariance: Σ_{j<i} (6 + cameras[j].intrinsics.params.size()).
+  int JointCovarianceOffset(std::size_t i) const;
 
   const CalibratedCamera* FindCamera(std::string_view id) const;  // nullptr when absent
 };

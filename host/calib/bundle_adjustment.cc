@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <variant>
 
@@ -319,14 +320,16 @@ class Adjuster {
     // Sparse QR of the Jacobian first (exact, fast: the Jacobian is block sparse); when it reports rank
     // deficiency and the problem is small enough, the dense SVD's pseudo-inverse below.
     options.algorithm_type = ceres::SPARSE_QR;
-    std::vector<std::pair<const double*, const double*>> blocks;
+    // Every pair of the free camera blocks (pose, intrinsics), for the joint covariance.
+    std::vector<double*> free_blocks;
     for (int c = 0; c < data_.NumCameras(); ++c) {
       if (!cam_used[c]) continue;
-      if (!problem->IsParameterBlockConstant(b_.K[c].data())) blocks.emplace_back(b_.K[c].data(), b_.K[c].data());
-      if (!problem->IsParameterBlockConstant(b_.cam[c].data())) {
-        blocks.emplace_back(b_.cam[c].data(), b_.cam[c].data());
-      }
+      if (!problem->IsParameterBlockConstant(b_.cam[c].data())) free_blocks.push_back(b_.cam[c].data());
+      if (!problem->IsParameterBlockConstant(b_.K[c].data())) free_blocks.push_back(b_.K[c].data());
     }
+    std::vector<std::pair<const double*, const double*>> blocks;
+    for (std::size_t i = 0; i < free_blocks.size(); ++i)
+      for (std::size_t j = i; j < free_blocks.size(); ++j) blocks.emplace_back(free_blocks[i], free_blocks[j]);
     s->intrinsics_covariance.assign(data_.NumCameras(), Eigen::MatrixXd());
     s->pose_covariance.assign(data_.NumCameras(), Eigen::Matrix<double, 6, 6>::Zero());
     // Ceres reports a rank-deficient problem through glog as an error; here it is an expected outcome, reported
@@ -352,6 +355,7 @@ class Adjuster {
           "determine, e.g. a camera with too few or too similar views)";
       return;
     }
+    JointCovariance(*covariance, free_blocks, s);
     for (int c = 0; c < data_.NumCameras(); ++c) {
       const int nk = static_cast<int>(b_.K[c].size());
       s->intrinsics_covariance[c] = Eigen::MatrixXd::Zero(nk, nk);
@@ -369,6 +373,48 @@ class Adjuster {
       }
     }
     s->covariance_ok = true;
+  }
+
+  // s->joint_covariance from the computed pair blocks: pose blocks in their tangent (the manifold's), intrinsics in
+  // their ambient model order (a subset manifold's tangent mapped back by its plus Jacobian: fixed parameters get 0).
+  void JointCovariance(const ceres::Covariance& covariance, const std::vector<double*>& free_blocks,
+                       BundleAdjustmentSummary* s) const {
+    const ceres::Problem& problem = *problem_;
+    std::map<const double*, int> row_of;
+    std::map<const double*, Eigen::MatrixXd> to_ambient;  // intrinsics: ambient × tangent
+    int n = 0;
+    for (int c = 0; c < data_.NumCameras(); ++c) {
+      row_of[b_.cam[c].data()] = n;
+      n += 6;
+      row_of[b_.K[c].data()] = n;
+      n += static_cast<int>(b_.K[c].size());
+    }
+    for (int c = 0; c < data_.NumCameras(); ++c) {
+      const double* b = b_.K[c].data();
+      if (std::find(free_blocks.begin(), free_blocks.end(), b) == free_blocks.end()) continue;
+      const int nk = problem.ParameterBlockSize(b), tk = problem.ParameterBlockTangentSize(b);
+      Eigen::MatrixXd J = Eigen::MatrixXd::Identity(nk, tk);
+      if (const ceres::Manifold* m = problem.GetManifold(b)) {
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Jr(nk, tk);
+        m->PlusJacobian(b, Jr.data());
+        J = Jr;
+      }
+      to_ambient[b] = J;
+    }
+    s->joint_covariance = Eigen::MatrixXd::Zero(n, n);
+    for (std::size_t i = 0; i < free_blocks.size(); ++i) {
+      for (std::size_t j = i; j < free_blocks.size(); ++j) {
+        const double *a = free_blocks[i], *b = free_blocks[j];
+        const int ta = problem.ParameterBlockTangentSize(a), tb = problem.ParameterBlockTangentSize(b);
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m(ta, tb);
+        covariance.GetCovarianceBlockInTangentSpace(a, b, m.data());
+        Eigen::MatrixXd block = m;
+        if (to_ambient.count(a)) block = to_ambient.at(a) * block;
+        if (to_ambient.count(b)) block = block * to_ambient.at(b).transpose();
+        s->joint_covariance.block(row_of[a], row_of[b], block.rows(), block.cols()) = block;
+        s->joint_covariance.block(row_of[b], row_of[a], block.cols(), block.rows()) = block.transpose();
+      }
+    }
   }
 
   BundleAdjustmentSummary Finish(BundleAdjustmentSummary s, bool ok) {
@@ -425,6 +471,7 @@ class Adjuster {
     if (s.covariance_ok && options_.scale_covariance_by_variance_factor && s.variance_factor > 0) {
       for (auto& m : s.intrinsics_covariance) m *= s.variance_factor;
       for (auto& m : s.pose_covariance) m *= s.variance_factor;
+      s.joint_covariance *= s.variance_factor;
     }
     // Write back (only finite values ever reach the blocks, see Solve).
     estimate_->intrinsics = b_.K;

@@ -117,6 +117,10 @@ struct BundleAdjustmentSummary {
   std::string covariance_message;
   std::vector<Eigen::MatrixXd> intrinsics_covariance;
   std::vector<Eigen::Matrix<double, 6, 6>> pose_covariance;
+  // The joint covariance of every camera's parameters, cross terms included: per camera in data order its pose
+  // tangent (6, as pose_covariance) then its intrinsics (model order, as intrinsics_covariance); zero rows and columns
+  // for blocks held constant. Its diagonal blocks are pose_covariance and intrinsics_covariance.
+  Eigen::MatrixXd joint_covariance;
 };
 
 // Runs the bundle adjustment from *estimate (every camera's intrinsics of the right size and finite) and

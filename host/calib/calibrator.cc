@@ -208,6 +208,9 @@ MultiCameraCalibration ToMultiCameraCalibration(const CalibrationData& data, con
     }
     out.cameras.push_back(std::move(cam));
   }
+  // The cameras' joint covariance, in the file's order (data order: pose tangent, then intrinsics per camera).
+  if (s.covariance_ok && s.joint_covariance.rows() == out.JointCovarianceOffset(out.cameras.size()))
+    out.joint_covariance = s.joint_covariance;
   return out;
 }
 

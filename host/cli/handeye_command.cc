@@ -19,7 +19,7 @@ struct HandEyeArgs {
   std::string session;
   std::string calibration;  // default SESSION/out/calibration.yaml
   std::string out;          // default SESSION/out
-  double window_s = 0.5;
+  double window_s = 1.0;
 };
 
 int Run(const HandEyeArgs& args) {
@@ -58,7 +58,7 @@ void RegisterHandEyeCommand(CLI::App& app, CommandAction* action) {
   cmd->add_option("SESSION", args->session, "session folder (docs/formats.md, \"Session folder\")")->required();
   cmd->add_option("--calibration", args->calibration, "witness calibration (default SESSION/out/calibration.yaml)");
   cmd->add_option("--out", args->out, "output folder (default SESSION/out)");
-  cmd->add_option("--window", args->window_s, "marker window in seconds around each station (default 0.5)")
+  cmd->add_option("--window", args->window_s, "marker window in seconds around each station (default 1.0)")
       ->check(CLI::PositiveNumber);
   cmd->callback([action, args] { *action = [args] { return Run(*args); }; });
 }

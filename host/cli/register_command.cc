@@ -20,7 +20,7 @@ struct RegisterArgs {
   std::string calibration;  // default SESSION/out/calibration.yaml
   std::string hand_eye;     // default SESSION/out/hand_eye.yaml when present, else studio.yaml rig.T_rig_cam
   std::string out;          // default SESSION/out
-  double window_s = 0.5;
+  double window_s = 1.0;
   double max_motion_mm = 1.0;
   double outlier_sigma = 5.0;
 };
@@ -92,7 +92,7 @@ void RegisterRegisterCommand(CLI::App& app, CommandAction* action) {
   cmd->add_option("--hand-eye", args->hand_eye,
                   "T_rig_cam from this hand_eye.yaml (default SESSION/out/hand_eye.yaml, else studio.yaml rig)");
   cmd->add_option("--out", args->out, "output folder (default SESSION/out)");
-  cmd->add_option("--window", args->window_s, "capture window in seconds around each probe capture (default 0.5)")
+  cmd->add_option("--window", args->window_s, "capture window in seconds around each probe capture (default 1.0)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--max-motion", args->max_motion_mm, "largest rig motion over the window, mm (default 1)")
       ->check(CLI::PositiveNumber);

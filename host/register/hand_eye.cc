@@ -537,32 +537,29 @@ HandEyeResult SolveHandEye(const HandEyeInput& in, const HandEyeOptions& options
   result.covariance_problem = cov;
   result.covariance = cov;
 
-  // First-order propagation of the witness cameras' own σ (pose_sigma, intrinsics_sigma; independent per camera):
-  // x̂(θ) solves the normal equations, so dx/dθ = −H⁻¹·Jₓᵀ·J_θ with H = JₓᵀJₓ, and Σ_x += (dx/dθ)·Σ_θ·(dx/dθ)ᵀ.
+  // First-order propagation of the witness cameras' own covariance (calibration.yaml's joint covariance, else their
+  // σs as independent): x̂(θ) solves the normal equations, so dx/dθ = −H⁻¹·Jₓᵀ·J_θ with H = JₓᵀJₓ, and
+  // Σ_x += (dx/dθ)·Σ_θ·(dx/dθ)ᵀ (PropagateWitnessCovariance), θ per camera [pose tangent, intrinsics].
   if (options.propagate_witness_sigma) {
     std::vector<double*> state = {rig_cam.data(), pattern.data()};
     for (std::size_t s = 0; s < in.stations.size(); ++s) {
       if (result.stations[s].used) state.push_back(rigs[s].data());
     }
     std::vector<double*> witness_blocks;
-    std::vector<double> witness_sigma;  // per tangent coordinate of witness_blocks
+    std::vector<int> block_camera;  // per used camera, in the order of witness_blocks (pose then intrinsics)
     for (const int c : cameras_used) {
       const reg::WitnessCamera& w = in.witnesses[static_cast<std::size_t>(c)];
-      const bool pose_known = w.pose_sigma.maxCoeff() > 0;
-      const bool intr_known = w.intrinsics_sigma.size() == w.intrinsics.params.size();
-      if (intr_known) {
-        double* block = cam_params[static_cast<std::size_t>(c)].data();
-        problem.SetParameterBlockVariable(block);
-        witness_blocks.push_back(block);
-        witness_sigma.insert(witness_sigma.end(), w.intrinsics_sigma.begin(), w.intrinsics_sigma.end());
-      }
-      if (pose_known) {
-        double* block = cam_poses[static_cast<std::size_t>(c)].data();
-        problem.SetManifold(block, &pose_manifold);
-        problem.SetParameterBlockVariable(block);
-        witness_blocks.push_back(block);
-        for (int i = 0; i < 6; ++i) witness_sigma.push_back(w.pose_sigma[i]);
-      }
+      const bool known = w.pose_sigma.maxCoeff() > 0 || w.intrinsics_sigma.size() == w.intrinsics.params.size() ||
+                         !w.covariance_with.empty();
+      if (!known) continue;
+      double* pose = cam_poses[static_cast<std::size_t>(c)].data();
+      problem.SetManifold(pose, &pose_manifold);
+      problem.SetParameterBlockVariable(pose);
+      double* intrinsics = cam_params[static_cast<std::size_t>(c)].data();
+      problem.SetParameterBlockVariable(intrinsics);
+      witness_blocks.push_back(pose);
+      witness_blocks.push_back(intrinsics);
+      block_camera.push_back(c);
     }
     if (!witness_blocks.empty()) {
       ceres::Problem::EvaluateOptions eval;
@@ -583,12 +580,15 @@ HandEyeResult SolveHandEye(const HandEyeInput& in, const HandEyeOptions& options
       const Eigen::MatrixXd Jt = J.rightCols(nt);
       const Eigen::MatrixXd H = Jx.transpose() * Jx;
       const Eigen::MatrixXd dx = -H.ldlt().solve(Jx.transpose() * Jt);
-      Eigen::VectorXd var(nt);
-      for (int i = 0; i < nt; ++i)
-        var[i] = witness_sigma[static_cast<std::size_t>(i)] * witness_sigma[static_cast<std::size_t>(i)];
-      const Eigen::MatrixXd d6 = dx.topRows(6);
-      const Mat6 propagated = d6 * var.asDiagonal() * d6.transpose();
-      if (propagated.allFinite()) result.covariance += propagated;
+      std::vector<Eigen::MatrixXd> G(in.witnesses.size());
+      int col = 0;
+      for (const int c : block_camera) {
+        const int n = 6 + static_cast<int>(in.witnesses[static_cast<std::size_t>(c)].intrinsics.params.size());
+        G[static_cast<std::size_t>(c)] = dx.block(0, col, 6, n);  // T_rig_cam's rows
+        col += n;
+      }
+      const Eigen::MatrixXd propagated = PropagateWitnessCovariance(in.witnesses, G);
+      if (propagated.rows() == 6 && propagated.allFinite()) result.covariance += propagated;
     }
   }
   result.covariance = 0.5 * (result.covariance + result.covariance.transpose()).eval();

@@ -38,7 +38,7 @@ inline constexpr const char* kHandEyeOutputFormat = "lightcap.hand_eye/1";
 
 struct HandEyeOptions {
   // Marker frames in [t − window_s/2, t + window_s/2] belong to the station captured at t (seconds).
-  double window_s = 0.5;
+  double window_s = 1.0;
   // σ of a marker centroid / pattern point whose detection does not state one (pixels). The pattern's is the
   // calibration's (calib::SessionInputOptions::default_sigma_px), which is also what the probe's image detections
   // (handeye/capture_NNNN.png) get.

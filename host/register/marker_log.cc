@@ -13,9 +13,11 @@ namespace lightcap::reg {
 std::vector<WitnessCamera> LoadWitnessCameras(const std::filesystem::path& calibration_yaml, const Studio& studio) {
   const MultiCameraCalibration calibration = ReadCalibrationFile(calibration_yaml);
   std::vector<WitnessCamera> cams;
+  std::vector<int> offsets;  // of each chosen camera's block in calibration.joint_covariance
   for (const StudioCamera* sc : studio.CamerasWithRole(CameraRole::kWitness)) {
     const CalibratedCamera* cc = calibration.FindCamera(sc->id);
     if (cc == nullptr) continue;  // not calibrated: takes no part
+    offsets.push_back(calibration.JointCovarianceOffset(static_cast<std::size_t>(cc - calibration.cameras.data())));
     WitnessCamera w;
     w.id = sc->id;
     w.unit_id = sc->unit_id;
@@ -29,7 +31,43 @@ std::vector<WitnessCamera> LoadWitnessCameras(const std::filesystem::path& calib
     throw InputError(InputLocation{calibration_yaml.string(), 0, "cameras"},
                      "no witness camera of the studio is calibrated in this file");
   }
+  if (calibration.joint_covariance) {
+    for (std::size_t i = 0; i < cams.size(); ++i) {
+      const int ni = 6 + static_cast<int>(cams[i].intrinsics.params.size());
+      for (std::size_t j = 0; j < cams.size(); ++j) {
+        const int nj = 6 + static_cast<int>(cams[j].intrinsics.params.size());
+        cams[i].covariance_with.push_back(calibration.joint_covariance->block(offsets[i], offsets[j], ni, nj));
+      }
+    }
+  }
   return cams;
+}
+
+Eigen::MatrixXd PropagateWitnessCovariance(const std::vector<WitnessCamera>& cams,
+                                           const std::vector<Eigen::MatrixXd>& G) {
+  int m = 0;
+  for (const Eigen::MatrixXd& g : G) m = std::max(m, static_cast<int>(g.rows()));
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(m, m);
+  bool joint = true;
+  for (const WitnessCamera& c : cams) joint = joint && c.covariance_with.size() == cams.size();
+  for (std::size_t c = 0; c < cams.size() && c < G.size(); ++c) {
+    if (G[c].size() == 0) continue;
+    const int nc = 6 + static_cast<int>(cams[c].intrinsics.params.size());
+    if (G[c].cols() != nc) continue;
+    if (!joint) {
+      Eigen::VectorXd var = Eigen::VectorXd::Zero(nc);
+      for (int i = 0; i < 6; ++i) var(i) = cams[c].pose_sigma(i) * cams[c].pose_sigma(i);
+      if (static_cast<int>(cams[c].intrinsics_sigma.size()) == nc - 6)
+        for (int i = 0; i < nc - 6; ++i) var(6 + i) = cams[c].intrinsics_sigma[i] * cams[c].intrinsics_sigma[i];
+      out += G[c] * var.asDiagonal() * G[c].transpose();
+      continue;
+    }
+    for (std::size_t d = 0; d < cams.size() && d < G.size(); ++d) {
+      if (G[d].size() == 0 || G[d].cols() != cams[c].covariance_with[d].cols()) continue;
+      out += G[c] * cams[c].covariance_with[d] * G[d].transpose();
+    }
+  }
+  return 0.5 * (out + out.transpose());
 }
 
 MarkerLog::MarkerLog(const session::SessionPaths& paths, const std::vector<WitnessCamera>& cameras,

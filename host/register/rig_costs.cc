@@ -44,11 +44,6 @@ class PointReprojectionCost {
     residuals[1] = (uv[1] - T(uv_.y())) * T(inv_sigma_);
     return true;
   }
-  static ceres::CostFunction* Create(const Eigen::Vector2d& uv, double sigma_px, const double* intrinsics,
-                                     const calib::PoseBlock& T_world_cam) {
-    return new ceres::AutoDiffCostFunction<PointReprojectionCost, 2, 3>(
-        new PointReprojectionCost(uv, sigma_px, intrinsics, T_world_cam));
-  }
 
  private:
   Eigen::Vector2d uv_;
@@ -122,7 +117,29 @@ bool LineariseRigT(const MarkerObservation& o, const Eigen::Vector3d& p_rig, con
   return r->allFinite() && J->allFinite();
 }
 
+template <typename Model>
+bool LinearisePointT(const MarkerObservation& o, const WitnessCamera& cam, const calib::PoseBlock& cam_block,
+                     const Eigen::Vector3d& X, Eigen::Vector2d* r, Eigen::Matrix<double, 2, 3>* J) {
+  using Jet = ceres::Jet<double, 3>;
+  const PointReprojectionCost<Model> cost(o.uv_px, o.sigma_px, cam.intrinsics.params.data(), cam_block);
+  Jet x[3], res[2];
+  for (int i = 0; i < 3; ++i) x[i] = Jet(X[i], i);
+  if (!cost(x, res)) return false;
+  for (int k = 0; k < 2; ++k) {
+    (*r)(k) = res[k].a;
+    J->row(k) = res[k].v.transpose();
+  }
+  return r->allFinite() && J->allFinite();
+}
+
 }  // namespace
+
+bool LinearisePoint(const MarkerObservation& o, const WitnessCamera& cam, const calib::PoseBlock& cam_block,
+                    const Eigen::Vector3d& X, Eigen::Vector2d* r, Eigen::Matrix<double, 2, 3>* J) {
+  return std::visit(
+      [&](const auto& m) { return LinearisePointT<std::decay_t<decltype(m)>>(o, cam, cam_block, X, r, J); },
+      cam.intrinsics.model);
+}
 
 bool Linearise(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
                const calib::PoseBlock& cam_block, const calib::PoseBlock& rig_block, Linearised* out) {
@@ -147,16 +164,6 @@ bool LineariseRig(const MarkerObservation& o, const Eigen::Vector3d& p_rig, cons
   return std::visit(
       [&](const auto& m) {
         return LineariseRigT<std::decay_t<decltype(m)>>(o, p_rig, cam, cam_block, rig_block, r, J);
-      },
-      cam.intrinsics.model);
-}
-
-ceres::CostFunction* PointCost(const MarkerObservation& o, const WitnessCamera& cam,
-                               const calib::PoseBlock& cam_block) {
-  return std::visit(
-      [&](const auto& m) -> ceres::CostFunction* {
-        return PointReprojectionCost<std::decay_t<decltype(m)>>::Create(o.uv_px, o.sigma_px,
-                                                                        cam.intrinsics.params.data(), cam_block);
       },
       cam.intrinsics.model);
 }

@@ -32,9 +32,13 @@ bool LineariseRig(const MarkerObservation& o, const Eigen::Vector3d& p_rig, cons
                   const calib::PoseBlock& cam_block, const calib::PoseBlock& rig_block, Eigen::Vector2d* r,
                   Eigen::Matrix<double, 2, 6>* J);
 
-// Ceres costs (owned by the problem they are added to): on the rig pose block (7), on a world point (3).
+// The triangulation residual of a world point X seen by a fixed witness and its 2×3 Jacobian (Jets, no allocation);
+// false when not projectable or not finite.
+bool LinearisePoint(const MarkerObservation& o, const WitnessCamera& cam, const calib::PoseBlock& cam_block,
+                    const Eigen::Vector3d& X, Eigen::Vector2d* r, Eigen::Matrix<double, 2, 3>* J);
+
+// The Ceres cost (owned by the problem it is added to) on the rig pose block (7).
 ceres::CostFunction* PoseCost(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
                               const calib::PoseBlock& cam_block);
-ceres::CostFunction* PointCost(const MarkerObservation& o, const WitnessCamera& cam, const calib::PoseBlock& cam_block);
 
 }  // namespace lightcap::reg

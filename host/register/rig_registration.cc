@@ -15,6 +15,7 @@
 #include <map>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <set>
 
 #include "common/base/error.h"
@@ -78,12 +79,35 @@ Vec6 MinusPose(const Rigid3d& T2, const Rigid3d& T1) {
   d.tail<3>() = T2.translation - T1.translation;
   return d;
 }
-// One usable observation: its world ray.
+// The still marker's detections of one camera collapsed to one observation: the inverse-variance weighted mean
+// centroid with σ = (Σ 1/σᵢ²)^(−½). The rig and the witness are fixed over the window, so every detection has the same
+// projection π and Σᵢ ‖(π − uᵢ)/σᵢ‖² = ‖(π − ū)/σ̄‖² + const: the same optimum and curvature as the detections one by
+// one, at a cost independent of the number of frames.
+MarkerObservation MeanObservation(const std::vector<MarkerObservation>& obs, const std::vector<int>& detections) {
+  MarkerObservation m = obs[detections.front()];
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  double w_sum = 0;
+  for (int i : detections) {
+    const double w = 1.0 / (obs[i].sigma_px * obs[i].sigma_px);
+    sum += w * obs[i].uv_px;
+    w_sum += w;
+  }
+  m.uv_px = sum / w_sum;
+  m.sigma_px = 1.0 / std::sqrt(w_sum);
+  return m;
+}
+
+// Huber on a collapsed observation of n detections that equals Huber(δ) on each of n identical residuals:
+// ρ_{δ√n}(z²) with z the mean's whitened residual is n·ρ_δ(z²/n).
+ceres::LossFunction* CollapsedHuber(double delta, std::size_t n) {
+  return new ceres::HuberLoss(delta * std::sqrt(static_cast<double>(n)));
+}
+
+// One usable observation (a finite centroid of a colour on the rig).
 struct Prep {
   int obs = -1;
   int cam = -1;
   int cls = -1;
-  Eigen::Vector3d dir_world = Eigen::Vector3d::UnitZ();  // unit
   int track = -1;
   bool rejected = false;
 };
@@ -94,8 +118,9 @@ struct Track {
   std::vector<int> preps;
   Eigen::Vector2d last_uv = Eigen::Vector2d::Zero();
   uint64_t last_frame = 0;
-  Eigen::Vector3d dir = Eigen::Vector3d::UnitZ();  // mean unit ray
+  Eigen::Vector3d dir = Eigen::Vector3d::UnitZ();  // world ray of the track's mean centroid, unit
   bool steady = false;
+  bool valid = true;  // its mean centroid is in the camera model's domain
 };
 
 struct Candidate {
@@ -118,9 +143,10 @@ ceres::Solver::Options SmallSolverOptions() {
   s.num_threads = 1;
   s.logging_type = ceres::SILENT;
   s.minimizer_progress_to_stdout = false;
-  s.function_tolerance = 1e-12;
-  s.gradient_tolerance = 1e-14;
-  s.parameter_tolerance = 1e-12;
+  // Converged when a step changes the pose by < 1e-9 relative (≈ 3 nm at 3 m, ≪ its σ) or the cost by < 1e-10.
+  s.function_tolerance = 1e-10;
+  s.gradient_tolerance = 1e-12;
+  s.parameter_tolerance = 1e-9;
   return s;
 }
 
@@ -130,38 +156,84 @@ ceres::Solver::Options SmallSolverOptions() {
 bool RefineOnSubset(const Rig& rig, const std::vector<WitnessCamera>& cams, const CameraBlocks& blocks,
                     const std::vector<MarkerObservation>& obs, const std::vector<AssignedObservation>& subset,
                     Rigid3d* T, Mat6* cov) {
-  for (int iter = 0; iter < 1; ++iter) {
-    Mat6 H = Mat6::Zero();
-    Vec6 g = Vec6::Zero();
-    const calib::PoseBlock rb = calib::ToPoseBlock(*T);
-    // One linearisation per (camera, marker) (σ = 1, projection in pixels), as in the covariance.
-    std::map<std::pair<int, int>, std::pair<Eigen::Vector2d, Eigen::Matrix<double, 2, 6>>> cache;
-    for (const AssignedObservation& a : subset) {
-      const MarkerObservation& o = obs[a.observation];
-      auto it = cache.find({o.camera, a.marker});
-      if (it == cache.end()) {
-        Eigen::Vector2d r;
-        Eigen::Matrix<double, 2, 6> J;
-        if (!LineariseRig(o, rig.markers[a.marker].position_rig_m, cams[o.camera], blocks.pose[o.camera], rb, &r, &J))
-          continue;
-        it = cache
-                 .emplace(std::pair{o.camera, a.marker}, std::pair{Eigen::Vector2d(r * o.sigma_px + o.uv_px),
-                                                                   Eigen::Matrix<double, 2, 6>(J * o.sigma_px)})
-                 .first;
-      }
-      const Eigen::Vector2d r = (it->second.first - o.uv_px) / o.sigma_px;
-      const Eigen::Matrix<double, 2, 6> J = it->second.second / o.sigma_px;
-      H += J.transpose() * J;
-      g += J.transpose() * r;
-    }
-    Eigen::SelfAdjointEigenSolver<Mat6> es(H);
-    if (!(es.eigenvalues()(0) > 1e-12 * std::max(1.0, es.eigenvalues()(5)))) return false;
-    const Vec6 step = -H.ldlt().solve(g);
-    if (!step.allFinite()) return false;
-    *T = PlusPose(*T, step);
-    *cov = H.inverse();
+  // Per (camera, marker): W = Σ 1/σᵢ² and Σ uᵢ/σᵢ² of its detections. With the σ = 1 residual π − u and Jacobian J₁
+  // of the one projection π, Σᵢ Jᵢᵀ Jᵢ = W·J₁ᵀJ₁ and Σᵢ Jᵢᵀ rᵢ = J₁ᵀ(W·π − Σ uᵢ/σᵢ²).
+  struct Sums {
+    int first = -1;  // an observation of the group (camera and σ-free linearisation)
+    double w = 0;
+    Eigen::Vector2d wu = Eigen::Vector2d::Zero();
+  };
+  std::map<std::pair<int, int>, Sums> groups;
+  for (const AssignedObservation& a : subset) {
+    const MarkerObservation& o = obs[a.observation];
+    Sums& g = groups[{o.camera, a.marker}];
+    if (g.first < 0) g.first = a.observation;
+    const double w = 1.0 / (o.sigma_px * o.sigma_px);
+    g.w += w;
+    g.wu += w * o.uv_px;
   }
+  Mat6 H = Mat6::Zero();
+  Vec6 g = Vec6::Zero();
+  const calib::PoseBlock rb = calib::ToPoseBlock(*T);
+  for (const auto& [key, sums] : groups) {
+    MarkerObservation unit = obs[sums.first];
+    unit.sigma_px = 1.0;
+    Eigen::Vector2d r;
+    Eigen::Matrix<double, 2, 6> J;
+    if (!LineariseRig(unit, rig.markers[key.second].position_rig_m, cams[key.first], blocks.pose[key.first], rb, &r, &J))
+      continue;
+    const Eigen::Vector2d projected = r + unit.uv_px;
+    H += sums.w * J.transpose() * J;
+    g += J.transpose() * (sums.w * projected - sums.wu);
+  }
+  Eigen::SelfAdjointEigenSolver<Mat6> es(H);
+  if (!(es.eigenvalues()(0) > 1e-12 * std::max(1.0, es.eigenvalues()(5)))) return false;
+  const Vec6 step = -H.ldlt().solve(g);
+  if (!step.allFinite()) return false;
+  *T = PlusPose(*T, step);
+  *cov = H.inverse();
   return cov->allFinite();
+}
+
+// Gauss–Newton on the whitened reprojection errors of a world point (witnesses fixed), from the linear
+// triangulation X: a few iterations reach the optimum (the problem is nearly linear at these distances); a step
+// that does not lower the cost is halved, and X is left as it was when no step helps.
+void RefinePoint(const std::vector<std::pair<int, MarkerObservation>>& observations,
+                 const std::vector<WitnessCamera>& cams, const std::vector<calib::PoseBlock>& poses,
+                 Eigen::Vector3d* X) {
+  auto cost = [&](const Eigen::Vector3d& p, Eigen::Matrix3d* H, Eigen::Vector3d* g) {
+    double c = 0;
+    if (H) H->setZero();
+    if (g) g->setZero();
+    for (const auto& [cam, o] : observations) {
+      Eigen::Vector2d r;
+      Eigen::Matrix<double, 2, 3> J;
+      if (!LinearisePoint(o, cams[cam], poses[cam], p, &r, &J)) return std::numeric_limits<double>::infinity();
+      c += r.squaredNorm();
+      if (H) *H += J.transpose() * J;
+      if (g) *g += J.transpose() * r;
+    }
+    return c;
+  };
+  Eigen::Matrix3d H;
+  Eigen::Vector3d g;
+  double c = cost(*X, &H, &g);
+  for (int iter = 0; iter < 10 && std::isfinite(c); ++iter) {
+    Eigen::Vector3d step = -H.ldlt().solve(g);
+    if (!step.allFinite()) return;
+    bool accepted = false;
+    for (int halving = 0; halving < 4; ++halving) {
+      if (cost(*X + step, nullptr, nullptr) <= c) {
+        accepted = true;
+        break;
+      }
+      step *= 0.5;
+    }
+    if (!accepted) return;
+    *X += step;
+    if (step.norm() < 1e-7) return;  // at the optimum to 0.1 µm, ≪ the marker σ (≥ 50 µm)
+    c = cost(*X, &H, &g);
+  }
 }
 
 // Everything of one estimate, plus the measurement-only covariance for motion tests.
@@ -209,9 +281,8 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
     markers_of_class[class_of[m.color_class]].push_back(static_cast<int>(&m - rig.markers.data()));
   }
 
-  // 1–2. Rays.
+  // 1. Usable detections.
   std::vector<Prep> preps;
-  std::set<int> seeing;
   std::map<int, std::set<uint64_t>> frames_of_cam;
   for (int i : subset) {
     const MarkerObservation& o = obs[i];
@@ -224,38 +295,27 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
       e.rejected.push_back({i, "not a finite centroid with σ > 0"});
       continue;
     }
-    const WitnessCamera& cam = cams[o.camera];
-    Eigen::Vector3d bearing;
-    if (!Unproject(cam.intrinsics, o.uv_px, &bearing).ok() || !bearing.allFinite()) {
-      e.rejected.push_back({i, "outside the camera model's domain"});
-      continue;
-    }
     Prep p;
     p.obs = i;
     p.cam = o.camera;
     p.cls = cls->second;
-    p.dir_world = (cam.T_world_cam.rotation * bearing).normalized();
     preps.push_back(p);
-    seeing.insert(o.camera);
     frames_of_cam[o.camera].insert(o.frame_index);
   }
-  if (seeing.size() < 2) {
-    out.camera_problem = true;
-    return fail(seeing.empty() ? "rig seen by no witness camera"
-                               : "rig seen by fewer than two cameras (" + CameraList(cams, seeing) + ")");
-  }
 
-  // 3. Tracks per camera and class (preps are in time order: obs are sorted by time).
+  // 2. Tracks per camera and class (preps are in time order: obs are sorted by time).
   std::vector<Track> tracks;
+  std::map<std::pair<int, int>, std::vector<int>> tracks_of;  // (camera, class) → its tracks
   for (int pi = 0; pi < static_cast<int>(preps.size()); ++pi) {
     Prep& p = preps[pi];
     const MarkerObservation& o = obs[p.obs];
     const double link = std::max(kTrackLinkMinPx, kTrackLinkSigmas * o.sigma_px);
     int best = -1;
     double best_d = link;
-    for (int t = 0; t < static_cast<int>(tracks.size()); ++t) {
+    std::vector<int>& same = tracks_of[{p.cam, p.cls}];
+    for (int t : same) {
       const Track& tr = tracks[t];
-      if (tr.cam != p.cam || tr.cls != p.cls || tr.last_frame == o.frame_index) continue;
+      if (tr.last_frame == o.frame_index) continue;
       const double d = (tr.last_uv - o.uv_px).norm();
       if (d <= best_d) {
         best_d = d;
@@ -264,7 +324,8 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
     }
     if (best < 0) {
       best = static_cast<int>(tracks.size());
-      tracks.push_back(Track{p.cam, p.cls, {}, {}, 0, Eigen::Vector3d::UnitZ(), false});
+      tracks.push_back(Track{p.cam, p.cls, {}, {}, 0, Eigen::Vector3d::UnitZ(), false, true});
+      same.push_back(best);
     }
     Track& tr = tracks[best];
     tr.preps.push_back(pi);
@@ -272,14 +333,34 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
     tr.last_frame = o.frame_index;
     p.track = best;
   }
+
+  // 3. Rays: one per track, through its mean centroid (the detections of a still marker agree to their noise, so
+  // one unprojection serves them all).
+  std::set<int> seeing;
   for (Track& tr : tracks) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (int pi : tr.preps) sum += preps[pi].dir_world;
-    tr.dir = sum.normalized();
+    std::vector<int> dets;
+    for (int pi : tr.preps) dets.push_back(preps[pi].obs);
+    const WitnessCamera& cam = cams[tr.cam];
+    Eigen::Vector3d bearing;
+    if (!Unproject(cam.intrinsics, MeanObservation(obs, dets).uv_px, &bearing).ok() || !bearing.allFinite()) {
+      tr.valid = false;
+      for (int pi : tr.preps) {
+        e.rejected.push_back({preps[pi].obs, "outside the camera model's domain"});
+        preps[pi].rejected = true;
+      }
+      continue;
+    }
+    tr.dir = (cam.T_world_cam.rotation * bearing).normalized();
+    seeing.insert(tr.cam);
     // A still marker is in (nearly) every frame of its camera; a track in fewer than half is a moving marker or
     // a flickering blob.
     tr.steady = 2 * tr.preps.size() >= frames_of_cam[tr.cam].size();
     out.had_unsteady = out.had_unsteady || !tr.steady;
+  }
+  if (seeing.size() < 2) {
+    out.camera_problem = true;
+    return fail(seeing.empty() ? "rig seen by no witness camera"
+                               : "rig seen by fewer than two cameras (" + CameraList(cams, seeing) + ")");
   }
 
   // 4a. Candidates per class: rays of steady tracks from different cameras that meet.
@@ -447,6 +528,7 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
   }
   std::vector<std::vector<int>> preps_of_marker(num_markers);
   for (int pi = 0; pi < static_cast<int>(preps.size()); ++pi) {
+    if (preps[pi].rejected) continue;
     const int m = marker_of_track[preps[pi].track];
     if (m >= 0) {
       preps_of_marker[m].push_back(pi);
@@ -462,39 +544,36 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
   for (int m = 0; m < num_markers; ++m) {
     if (preps_of_marker[m].empty()) continue;
     for (int round = 0; round < 2; ++round) {
+      // Per camera: its detections of the marker (one track, still), their mean ray and collapsed observation.
+      std::map<int, std::vector<int>> preps_of_cam;
+      for (int pi : preps_of_marker[m])
+        if (!preps[pi].rejected) preps_of_cam[preps[pi].cam].push_back(pi);
       std::vector<Eigen::Vector3d> os, ds;
-      std::set<int> cams_m;
-      for (int pi : preps_of_marker[m]) {
-        if (preps[pi].rejected) continue;
-        os.push_back(blocks.centre[preps[pi].cam]);
-        ds.push_back(preps[pi].dir_world);
-        cams_m.insert(preps[pi].cam);
+      std::vector<std::pair<int, MarkerObservation>> collapsed;  // (camera, MeanObservation)
+      for (const auto& [cam, pis] : preps_of_cam) {
+        os.push_back(blocks.centre[cam]);
+        ds.push_back(tracks[preps[pis.front()].track].dir);
+        std::vector<int> dets;
+        for (int pi : pis) dets.push_back(preps[pi].obs);
+        collapsed.emplace_back(cam, MeanObservation(obs, dets));
       }
       Eigen::Vector3d X;
-      if (cams_m.size() < 2 || !IntersectRays(os, ds, &X)) break;
-      ceres::Problem problem;
-      for (int pi : preps_of_marker[m]) {
-        if (preps[pi].rejected) continue;
-        problem.AddResidualBlock(PointCost(obs[preps[pi].obs], cams[preps[pi].cam], blocks.pose[preps[pi].cam]),
-                                 nullptr, X.data());
-      }
-      ceres::Solver::Summary summary;
-      Eigen::Vector3d X0 = X;
-      ceres::Solve(solver, &problem, &summary);
-      if (!summary.IsSolutionUsable() || !X.allFinite()) X = X0;
+      if (preps_of_cam.size() < 2 || !IntersectRays(os, ds, &X)) break;
+      RefinePoint(collapsed, cams, blocks.pose, &X);
       // Detections whose ray misses the marker by more than outlier_sigma σ (in the image).
       bool any = false;
-      for (int pi : preps_of_marker[m]) {
-        if (preps[pi].rejected) continue;
-        const MarkerObservation& o = obs[preps[pi].obs];
-        const auto uv = Project(cams[o.camera].intrinsics, cams[o.camera].T_world_cam.Inverse() * X);
-        const double k = uv ? (*uv - o.uv_px).norm() / o.sigma_px : std::numeric_limits<double>::infinity();
-        if (k > options.outlier_sigma) {
-          char buf[48];
-          std::snprintf(buf, sizeof(buf), "outlier %.1fσ", std::min(k, 1e6));
-          e.rejected.push_back({preps[pi].obs, buf});
-          preps[pi].rejected = true;
-          any = true;
+      for (const auto& [cam, pis] : preps_of_cam) {
+        const auto uv = Project(cams[cam].intrinsics, cams[cam].T_world_cam.Inverse() * X);
+        for (int pi : pis) {
+          const MarkerObservation& o = obs[preps[pi].obs];
+          const double k = uv ? (*uv - o.uv_px).norm() / o.sigma_px : std::numeric_limits<double>::infinity();
+          if (k > options.outlier_sigma) {
+            char buf[48];
+            std::snprintf(buf, sizeof(buf), "outlier %.1fσ", std::min(k, 1e6));
+            e.rejected.push_back({preps[pi].obs, buf});
+            preps[pi].rejected = true;
+            any = true;
+          }
         }
       }
       e.marker_world[m] = X;
@@ -524,14 +603,18 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
       if (!preps[pi].rejected) assigned.push_back({preps[pi].obs, m});
   calib::PoseBlock rig_block = calib::ToPoseBlock(T);
   for (int round = 0; round < 3; ++round) {
+    // The detections of one (camera, marker) collapsed to one observation (MeanObservation).
+    std::map<std::pair<int, int>, std::vector<int>> detections;
+    for (const AssignedObservation& a : assigned) detections[{obs[a.observation].camera, a.marker}].push_back(a.observation);
     ceres::Problem::Options po;
     po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     ceres::Problem problem(po);
     static calib::PoseManifold manifold;  // stateless; Ceres only calls its const methods
-    for (const AssignedObservation& a : assigned) {
-      const MarkerObservation& o = obs[a.observation];
-      problem.AddResidualBlock(PoseCost(o, rig.markers[a.marker].position_rig_m, cams[o.camera], blocks.pose[o.camera]),
-                               new ceres::HuberLoss(kHuberSigma), rig_block.data());
+    for (const auto& [key, dets] : detections) {
+      problem.AddResidualBlock(
+          PoseCost(MeanObservation(obs, dets), rig.markers[key.second].position_rig_m, cams[key.first],
+                   blocks.pose[key.first]),
+          CollapsedHuber(kHuberSigma, dets.size()), rig_block.data());
     }
     problem.SetManifold(rig_block.data(), &manifold);
     ceres::Solver::Summary summary;
@@ -542,13 +625,18 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
       rig_block = start;
       if (round == 0) return fail("the rig pose refinement failed: " + summary.message);
     }
-    // Outliers against the refined pose.
+    // Outliers against the refined pose: each detection against its marker's one projection per camera.
     const Rigid3d T_ref = calib::FromPoseBlock(rig_block);
+    std::map<std::pair<int, int>, std::optional<Eigen::Vector2d>> projected;
+    for (const auto& [key, dets] : detections) {
+      const auto uv = Project(cams[key.first].intrinsics,
+                              cams[key.first].T_world_cam.Inverse() * (T_ref * rig.markers[key.second].position_rig_m));
+      projected[key] = uv ? std::optional<Eigen::Vector2d>(*uv) : std::nullopt;
+    }
     std::vector<AssignedObservation> kept;
     for (const AssignedObservation& a : assigned) {
       const MarkerObservation& o = obs[a.observation];
-      const auto uv = Project(cams[o.camera].intrinsics,
-                              cams[o.camera].T_world_cam.Inverse() * (T_ref * rig.markers[a.marker].position_rig_m));
+      const std::optional<Eigen::Vector2d>& uv = projected[{o.camera, a.marker}];
       const double k = uv ? (*uv - o.uv_px).norm() / o.sigma_px : std::numeric_limits<double>::infinity();
       if (k > options.outlier_sigma) {
         char buf[48];
@@ -570,64 +658,60 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
   double ss = 0;
   std::set<int> cams_used;
   std::set<std::pair<int, uint64_t>> frames_used;
-  std::map<std::pair<int, int>, Linearised> linearised;
-  e.used.clear();
-  e.residual_px.clear();
+  // The Jacobians depend on the projected marker, not on the measured centroid: one linearisation per (camera,
+  // marker) for σ = 1, weighted by Σ 1/σᵢ² of its detections, serves them all.
+  struct Group {
+    Linearised unit;  // σ = 1, the projection (pixels) in place of the residual
+    double weight = 0;
+    bool ok = false;
+  };
+  std::map<std::pair<int, int>, Group> groups;
   for (const AssignedObservation& a : assigned) {
     const MarkerObservation& o = obs[a.observation];
-    // The Jacobians depend on the projected marker, not on the measured centroid: one linearisation per (camera,
-    // marker), rescaled by σ, serves every frame's detection of it.
-    const std::pair<int, int> key{o.camera, a.marker};
-    auto cached = linearised.find(key);
-    if (cached == linearised.end()) {
-      Linearised fresh;
-      if (!Linearise(o, rig.markers[a.marker].position_rig_m, cams[o.camera], blocks.pose[o.camera], rig_block,
-                     &fresh)) {
-        e.rejected.push_back({a.observation, "outside the camera model's domain at the rig pose"});
-        continue;
+    auto [it, fresh] = groups.try_emplace({o.camera, a.marker});
+    Group& g = it->second;
+    if (fresh) {
+      g.ok = Linearise(o, rig.markers[a.marker].position_rig_m, cams[o.camera], blocks.pose[o.camera], rig_block,
+                       &g.unit);
+      if (g.ok) {
+        g.unit.r = g.unit.r * o.sigma_px + o.uv_px;
+        g.unit.J_rig *= o.sigma_px;
+        g.unit.J_cam *= o.sigma_px;
+        g.unit.J_K *= o.sigma_px;
       }
-      // Stored for σ = 1 and with the projection (pixels) in place of the residual.
-      fresh.r = fresh.r * o.sigma_px + o.uv_px;
-      fresh.J_rig *= o.sigma_px;
-      fresh.J_cam *= o.sigma_px;
-      fresh.J_K *= o.sigma_px;
-      cached = linearised.emplace(key, std::move(fresh)).first;
     }
-    Linearised l;
-    const double w = 1.0 / o.sigma_px;
-    l.r = (cached->second.r - o.uv_px) * w;
-    l.J_rig = cached->second.J_rig * w;
-    l.J_cam = cached->second.J_cam * w;
-    l.J_K = cached->second.J_K * w;
-    H += l.J_rig.transpose() * l.J_rig;
-    const int nk = static_cast<int>(l.J_K.cols());
-    Eigen::MatrixXd Jc(2, 6 + nk);
-    Jc << l.J_cam, l.J_K;
-    if (B[o.camera].size() == 0) B[o.camera] = Eigen::MatrixXd::Zero(6, 6 + nk);
-    B[o.camera] += l.J_rig.transpose() * Jc;
-    const Eigen::Vector2d r_px = l.r * o.sigma_px;
+    if (!g.ok) {
+      e.rejected.push_back({a.observation, "outside the camera model's domain at the rig pose"});
+      continue;
+    }
+    g.weight += 1.0 / (o.sigma_px * o.sigma_px);
+    const Eigen::Vector2d r_px = g.unit.r - o.uv_px;
     ss += r_px.squaredNorm();
     e.used.push_back(a);
     e.residual_px.push_back(r_px);
     cams_used.insert(o.camera);
     frames_used.insert({o.camera, o.frame_index});
   }
+  for (const auto& [key, g] : groups) {
+    if (!g.ok) continue;
+    const int cam = key.first;
+    H += g.weight * g.unit.J_rig.transpose() * g.unit.J_rig;
+    const int nk = static_cast<int>(g.unit.J_K.cols());
+    Eigen::MatrixXd Jc(2, 6 + nk);
+    Jc << g.unit.J_cam, g.unit.J_K;
+    if (B[cam].size() == 0) B[cam] = Eigen::MatrixXd::Zero(6, 6 + nk);
+    B[cam] += g.weight * g.unit.J_rig.transpose() * Jc;
+  }
   if (cams_used.size() < 2) return fail("rig seen by fewer than two cameras (" + CameraList(cams, cams_used) + ")");
   Eigen::SelfAdjointEigenSolver<Mat6> es(H);
   if (!(es.eigenvalues()(0) > 1e-12 * std::max(1.0, es.eigenvalues()(5))))
     return fail("the rig pose is not constrained by the observations (singular normal matrix)");
   const Mat6 H_inv = H.inverse();
+  std::vector<Eigen::MatrixXd> G(cams.size());  // ∂x̂/∂θ_c = −H⁻¹ B_c (the sign drops out of the covariance)
+  for (std::size_t c = 0; c < cams.size(); ++c)
+    if (B[c].size() != 0) G[c] = H_inv * B[c];
   Mat6 cov = H_inv;
-  for (std::size_t c = 0; c < cams.size(); ++c) {
-    if (B[c].size() == 0) continue;
-    const int nk = static_cast<int>(B[c].cols()) - 6;
-    Eigen::VectorXd var = Eigen::VectorXd::Zero(6 + nk);
-    for (int i = 0; i < 6; ++i) var(i) = cams[c].pose_sigma(i) * cams[c].pose_sigma(i);
-    if (static_cast<int>(cams[c].intrinsics_sigma.size()) == nk)
-      for (int i = 0; i < nk; ++i) var(6 + i) = cams[c].intrinsics_sigma[i] * cams[c].intrinsics_sigma[i];
-    const Eigen::MatrixXd G = H_inv * B[c];  // ∂x̂/∂θ_c = −H⁻¹ B_c (sign irrelevant for the covariance)
-    cov += G * var.asDiagonal() * G.transpose();
-  }
+  if (const Eigen::MatrixXd P = PropagateWitnessCovariance(cams, G); P.rows() == 6) cov += P;
   cov = 0.5 * (cov + cov.transpose());
   if (!Finite(cov)) return fail("the rig pose covariance is not finite");
 

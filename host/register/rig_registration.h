@@ -40,7 +40,17 @@ struct WitnessCamera {
   Eigen::Matrix<double, 6, 1> pose_sigma = Eigen::Matrix<double, 6, 1>::Zero();
   // σ of intrinsics.params in the model's order; empty = not known (no propagation).
   std::vector<double> intrinsics_sigma;
+  // The joint covariance with the witnesses of the same vector (calibration.yaml `joint_covariance`): entry j is
+  // Σ(this camera's [pose tangent (6), intrinsics], camera j's), (6+N)×(6+N_j). Empty = the σs above only,
+  // independent of the other cameras.
+  std::vector<Eigen::MatrixXd> covariance_with;
 };
+
+// Σ_c Σ_d G[c]·Σ_cd·G[d]ᵀ: the first-order covariance an estimate receives from the witnesses' own uncertainty, G[c]
+// (m × (6+N_c), columns [pose tangent, intrinsics]) its sensitivity to camera c's parameters (empty = none). Σ_cd from
+// covariance_with where every camera has it, else the σs taken as independent (Σ_cd = 0 for c ≠ d).
+Eigen::MatrixXd PropagateWitnessCovariance(const std::vector<WitnessCamera>& cams,
+                                           const std::vector<Eigen::MatrixXd>& G);
 
 // One 2-D marker centroid in one witness frame.
 struct MarkerObservation {
@@ -54,7 +64,7 @@ struct MarkerObservation {
 
 struct RegistrationOptions {
   // Capture window w (seconds): witness frames in [t − w/2, t + w/2] belong to the capture at t.
-  double window_s = 0.5;
+  double window_s = 1.0;
   // Largest rig motion over the window (metres) before the capture fails.
   double max_motion_m = 1e-3;
   // Detections whose reprojection misses the registered marker by more than this many σ are rejected.

@@ -4,7 +4,7 @@ format: lightcap.scenario/1
 name: default-studio
 seed: 1
 start_time_ns: 1700000000000000000
-fps: 10
+fps: 30  # witness units: a real camera module's rate; registration uses the ≈ 30 frames of each 1 s still window
 heartbeat_interval_s: 1
 
 studio:

@@ -180,6 +180,41 @@ TEST(CalibrationFileTest, OurRoundTripPreservesEveryDouble) {
   EXPECT_FALSE(std::filesystem::exists(path.string() + ".tmp"));
 }
 
+// The optional joint covariance: a random symmetric positive semi-definite matrix over the three cameras' blocks
+// (6 + 9, 6 + 8, 6 + 9) comes back bit-identical; the wrong size, an asymmetric matrix or a negative variance is an
+// error naming the node.
+TEST(CalibrationFileTest, JointCovarianceRoundTripsAndIsChecked) {
+  std::mt19937_64 rng = testing::TestRng();
+  MultiCameraCalibration calibration = RandomCalibration(rng);
+  const int n = calibration.JointCovarianceOffset(calibration.cameras.size());
+  EXPECT_EQ(n, 15 + 14 + 15);
+  EXPECT_EQ(calibration.JointCovarianceOffset(1), 15);
+  Eigen::MatrixXd a(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) a(i, j) = Awkward(rng, -1, 1) * 1e-4;
+  calibration.joint_covariance = a * a.transpose();
+  const std::filesystem::path path = testing::ScratchDir() / "calibration_joint.yaml";
+  WriteCalibrationFile(calibration, path);
+  const MultiCameraCalibration back = ReadCalibrationFile(path);
+  ASSERT_TRUE(back.joint_covariance.has_value());
+  ASSERT_EQ(back.joint_covariance->rows(), n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      ASSERT_EQ(Bits((*back.joint_covariance)(i, j)), WrittenBits((*calibration.joint_covariance)(i, j)));
+
+  MultiCameraCalibration bad = calibration;
+  bad.joint_covariance = Eigen::MatrixXd::Identity(n - 1, n - 1);
+  EXPECT_NE(ErrorOf([&] { WriteCalibrationFile(bad, path); }).find("joint_covariance: expected a 44x44 matrix"),
+            std::string::npos);
+  bad.joint_covariance = Eigen::MatrixXd::Identity(n, n);
+  (*bad.joint_covariance)(0, 1) = 0.5;
+  EXPECT_NE(ErrorOf([&] { WriteCalibrationFile(bad, path); }).find("joint_covariance: not symmetric"),
+            std::string::npos);
+  bad.joint_covariance = -Eigen::MatrixXd::Identity(n, n);
+  EXPECT_NE(ErrorOf([&] { WriteCalibrationFile(bad, path); }).find("joint_covariance: negative variance"),
+            std::string::npos);
+}
+
 // OpenCV's own calibration output (samples/data/left_intrinsics.yml); reference values from its SOURCE.txt.
 TEST(CalibrationFileTest, ReadsOpenCvSampleOutput) {
   LIGHTCAP_REQUIRE_DATA(path, "opencv_chessboard_640x480/left_intrinsics.yml");

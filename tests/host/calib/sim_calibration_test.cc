@@ -108,6 +108,33 @@ TEST(SimulatedStudio, DefaultScenarioAgainstTruth) {
       std::printf("  %s: position outside the issue's 1 mm, inside its own covariance\n", t.id.c_str());
     }
   }
+  // The joint covariance (calibration.yaml joint_covariance, what registration propagates): its diagonal blocks are
+  // the per-camera covariances, and the error of every camera's parameters at once, [pose tangent, intrinsics] per
+  // camera, is within the 99.9 % point of χ²(n) under it — which fails when the cross terms are wrong (taken as
+  // independent, the cameras' correlated errors give a value far from n).
+  const int n = static_cast<int>(s.joint_covariance.rows());
+  ASSERT_GT(n, 0);
+  Eigen::VectorXd err(n);
+  int row = 0;
+  for (int c = 0; c < run.data.NumCameras(); ++c) {
+    const session::TruthCamera& t = TruthOf(run.truth, run.data.cameras[c].id);
+    const int nk = static_cast<int>(run.result.estimate.intrinsics[c].size());
+    ASSERT_EQ(nk, static_cast<int>(t.intrinsics.params.size())) << t.id;
+    const double scale = std::max(1.0, s.pose_covariance[c].cwiseAbs().maxCoeff());
+    EXPECT_LT((s.joint_covariance.block<6, 6>(row, row) - s.pose_covariance[c]).cwiseAbs().maxCoeff(), 1e-12 * scale);
+    const Eigen::MatrixXd Kc = s.joint_covariance.block(row + 6, row + 6, nk, nk);
+    EXPECT_LT((Kc - s.intrinsics_covariance[c]).cwiseAbs().maxCoeff(),
+              1e-9 * std::max(1.0, s.intrinsics_covariance[c].cwiseAbs().maxCoeff()));
+    err.segment<6>(row) = PoseError(run.result.estimate.T_world_cam[c], *t.T_world_cam);
+    // Truth = estimate ⊞ error, as PoseError's.
+    for (int k = 0; k < nk; ++k) err(row + 6 + k) = t.intrinsics.params[k] - run.result.estimate.intrinsics[c][k];
+    row += 6 + nk;
+  }
+  ASSERT_EQ(row, n);
+  const double chi2 = err.dot(s.joint_covariance.ldlt().solve(err));
+  const double z = 3.09, q = n * std::pow(1 - 2.0 / (9 * n) + z * std::sqrt(2.0 / (9 * n)), 3);
+  std::printf("joint: χ²(%d) of every camera's error %.1f (99.9 %% point %.1f)\n", n, chi2, q);
+  EXPECT_LT(chi2, q);
 }
 
 // Reported σs against actual errors over noise seeds (same geometry, new noise): per camera, Σ_seeds eᵀΣ⁻¹e of its

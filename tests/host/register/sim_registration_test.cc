@@ -25,19 +25,21 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 //    probes is independent): it must fall in the central 99.8 % (z = 3.09);
 //  * per probe, eᵀΣ⁻¹e below the 99.99 % point of χ²(6), 27.86;
 //  * no capture fails or rejects a detection (the rig is still for the simulated window, no ghosts).
-// The issue's bars, 1 mm and 0.05°, are asserted where the data allow them: the rig pose's σ is what the rig's
-// geometry gives (markers 0.25 m from its centre, 5 frames in the 0.5 s window, 3–6 cameras 3–5 m away): at
-// 0.1 px ≤ 0.03° and ≤ 0.15 mm, so the bars are ≥ 5σ and asserted; at 0.3 px the worst probes (3 cameras) have
-// σ ≈ 0.09° — the 0.05° bar is ≈ 0.6σ there and no estimator meets it for every probe; it is printed (how many
-// probes meet it), and 1 mm (≥ 2.3σ) is printed too.
-void CheckTrueWitnesses(double marker_px, const std::vector<uint64_t>& seeds, bool assert_issue_bars) {
+// The issue's bars, 1 mm and 0.05°, asserted at both noise levels: the rig pose's σ is what the rig's geometry
+// gives (markers 0.25 m from its centre, 30 frames in the default 1 s window at 30 fps, 3–6 cameras 3–5 m away). At
+// 0.1 px the worst probe's σ is ≈ 0.012° and 0.06 mm, the bars ≥ 4σ; at 0.3 px the worst (3 cameras) has
+// σ ≈ 0.035° and 0.18 mm: 1 mm is > 5σ, but 0.05° is only ≈ 1.4σ (total over the three axes) for the few
+// worst-placed probes and ≥ 2σ for the rest — this is the tightest assertion of the suite, met by the estimator's
+// statistics (Σχ² in band) rather than by margin. A smaller window (fewer frames) does not meet it: at 5 frames the
+// worst σ was 0.09°.
+void CheckTrueWitnesses(double marker_px, const std::vector<uint64_t>& seeds) {
   double chi2 = 0, worst_mm = 0, worst_deg = 0, worst_sigma_deg = 0, worst_sigma_mm = 0;
   int n = 0, within_bars = 0;
   for (uint64_t seed : seeds) {
     SimSession s = MakeSimSession(seed, marker_px, "true" + std::to_string(seed));
     for (const session::ProbeCapture& c : s.captures.captures) {
       const RigPoseEstimate e =
-          EstimateRigPose(*s.studio.rig, s.true_cams, s.log.Window(c.capture_timestamp_ns, 0.5), {});
+          EstimateRigPose(*s.studio.rig, s.true_cams, s.log.Window(c.capture_timestamp_ns, RegistrationOptions{}.window_s), {});
       ASSERT_TRUE(e.ok) << "seed " << seed << " probe " << c.probe_index << ": " << e.problem;
       const Eigen::Matrix<double, 6, 1> err = PoseError(e.T_world_rig, s.truth.probes[c.probe_index].T_world_rig);
       const double chi2_probe = err.dot(e.covariance.ldlt().solve(err));
@@ -50,10 +52,8 @@ void CheckTrueWitnesses(double marker_px, const std::vector<uint64_t>& seeds, bo
       worst_sigma_mm = std::max(worst_sigma_mm, std::sqrt(e.covariance.bottomRightCorner<3, 3>().trace()) * 1e3);
       within_bars += mm < 1 && deg < 0.05;
       EXPECT_LT(chi2_probe, 27.86) << "seed " << seed << " probe " << c.probe_index;
-      if (assert_issue_bars) {
-        EXPECT_LT(mm, 1.0) << "seed " << seed << " probe " << c.probe_index;
-        EXPECT_LT(deg, 0.05) << "seed " << seed << " probe " << c.probe_index;
-      }
+      EXPECT_LT(mm, 1.0) << "seed " << seed << " probe " << c.probe_index;
+      EXPECT_LT(deg, 0.05) << "seed " << seed << " probe " << c.probe_index;
       EXPECT_TRUE(e.rejected.empty()) << "seed " << seed << " probe " << c.probe_index << ": "
                                       << e.rejected.front().second;
     }
@@ -69,8 +69,8 @@ void CheckTrueWitnesses(double marker_px, const std::vector<uint64_t>& seeds, bo
   EXPECT_LT(chi2, hi);
 }
 
-TEST(SimulatedRegistration, TrueWitnessesAtMarkerNoise03px) { CheckTrueWitnesses(0.3, {1, 2, 3}, false); }
-TEST(SimulatedRegistration, TrueWitnessesAtMarkerNoise01px) { CheckTrueWitnesses(0.1, {4, 5}, true); }
+TEST(SimulatedRegistration, TrueWitnessesAtMarkerNoise03px) { CheckTrueWitnesses(0.3, {1, 2, 3}); }
+TEST(SimulatedRegistration, TrueWitnessesAtMarkerNoise01px) { CheckTrueWitnesses(0.1, {4, 5}); }
 
 // End to end: the witnesses as `lightcap calibrate` writes them (calibration.yaml with pose_sigma and
 // intrinsics_sigma), the probes registered with them. The scenario's studio.yaml T_rig_cam is a nominal value off the
@@ -120,6 +120,10 @@ TEST(SimulatedRegistration, CalibratedWitnessesEndToEnd) {
       "%.4f deg; χ²(6) worst %.2f, mean %.2f\n",
       worst_mm, worst_deg, worst_mm < 1 && worst_deg < 0.05 ? "met" : "NOT met", worst_sigma_mm, worst_sigma_deg,
       worst_chi2, sum_chi2 / run.probes.size());
+  // The issue's bars end to end: the worst probe's propagated σ is ≈ 0.5 mm and 0.04° (calibration and marker
+  // noise), so 1 mm is 2σ and 0.05° 1.2σ for it; the errors are smaller than the σs of the worst-seen probes.
+  EXPECT_LT(worst_mm, 1.0);
+  EXPECT_LT(worst_deg, 0.05);
   // The written file: every registered probe, no NaN anywhere.
   const std::vector<std::string> files =
       WriteRegistrationOutputs(run, *s.studio.rig, cams, rig_cam, "out/calibration.yaml", paths.OutDir());
@@ -129,6 +133,42 @@ TEST(SimulatedRegistration, CalibratedWitnessesEndToEnd) {
   EXPECT_NE(yaml.find("num_registered: 30"), std::string::npos);
   for (const std::string& f : files) EXPECT_TRUE(std::filesystem::exists(paths.OutDir() / f)) << f;
   std::filesystem::remove_all(s.dir);
+}
+
+// The end-to-end covariance over calibration seeds: with calibration.yaml's joint covariance (cross terms between
+// cameras and between each camera's pose and intrinsics), registration's propagated covariance must describe the
+// errors. Within one session every probe shares the calibration's error, so probes of one seed are not independent;
+// one probe per seed (a different one each time) is, and Σ eᵀΣ⁻¹e over the seeds is χ²(6·seeds): in its central
+// 99.8 % band. With the σs taken as independent (no joint covariance) the sum fell far below the band
+// (conservative by ≈ 4× in σ).
+TEST(SimulatedRegistration, EndToEndCovarianceIsConsistentOverSeeds) {
+  const std::vector<uint64_t> seeds = {2, 3, 4, 5, 6};
+  double chi2 = 0;
+  for (uint64_t seed : seeds) {
+    SimSession s = MakeSimSession(seed, 0.3, "e2e_seed" + std::to_string(seed));
+    std::string problem;
+    const std::vector<WitnessCamera> cams = testing::CalibrateWitnesses(s, &problem);
+    ASSERT_TRUE(problem.empty()) << problem;
+    ASSERT_EQ(cams.front().covariance_with.size(), cams.size()) << "calibration.yaml has no joint covariance";
+    const MarkerLog log(session::SessionPaths(s.dir), cams);
+    const int probe = static_cast<int>((seed * 7) % s.captures.captures.size());
+    const session::ProbeCapture& c = s.captures.captures[probe];
+    const RigPoseEstimate e = EstimateRigPose(*s.studio.rig, cams, log.Window(c.capture_timestamp_ns, 1.0), {});
+    ASSERT_TRUE(e.ok) << e.problem;
+    const Eigen::Matrix<double, 6, 1> err = PoseError(e.T_world_rig, s.truth.probes[probe].T_world_rig);
+    const double chi2_probe = err.dot(e.covariance.ldlt().solve(err));
+    std::printf("seed %llu probe %d: error %.3f mm, %.4f deg; σ %.3f mm, %.4f deg; χ²(6) %.2f\n",
+                static_cast<unsigned long long>(seed), probe, err.tail<3>().norm() * 1e3,
+                err.head<3>().norm() * kRadToDeg, std::sqrt(e.covariance.bottomRightCorner<3, 3>().trace()) * 1e3,
+                std::sqrt(e.covariance.topLeftCorner<3, 3>().trace()) * kRadToDeg, chi2_probe);
+    chi2 += chi2_probe;
+    std::filesystem::remove_all(s.dir);
+  }
+  double lo, hi;
+  Chi2Band(6.0 * seeds.size(), 3.09, &lo, &hi);
+  std::printf("Σχ² over %zu seeds: %.2f (99.8 %% band [%.2f, %.2f])\n", seeds.size(), chi2, lo, hi);
+  EXPECT_GT(chi2, lo);
+  EXPECT_LT(chi2, hi);
 }
 
 }  // namespace
