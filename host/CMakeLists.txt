@@ -7,12 +7,17 @@ set(calib_sources calib/calibration_data.cc calib/pose_manifold.cc calib/bundle_
 set(register_sources register/rig_registration.cc register/rig_geometry.cc register/rig_costs.cc
                      register/marker_log.cc register/probe_registration.cc register/hand_eye.cc)
 set(report_sources report/plot.cc)
+lightcap_find(nlohmann_json DEBIAN nlohmann-json3-dev)
+set(lights_sources lights/probe_rays.cc lights/probe_views.cc lights/light_triangulation.cc lights/blob_matching.cc
+                   lights/falloff_fit.cc lights/light_estimator.cc lights/lights_file.cc lights/light_compare.cc
+                   lights/synthetic_lights.cc)
 lightcap_add_library(host
-  SOURCES ${calib_sources} ${register_sources} ${report_sources}
+  SOURCES ${calib_sources} ${register_sources} ${report_sources} ${lights_sources}
   PUBLIC_DEPS lightcap::common Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs
-  PRIVATE_DEPS yaml-cpp)
+  PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 lightcap_add_executable(lightcap
   SOURCES cli/main.cc cli/version_command.cc cli/check_command.cc cli/log_command.cc cli/simulate_command.cc
           cli/calibrate_command.cc cli/intrinsics_command.cc cli/register_command.cc cli/progress_line.cc
   DEPS lightcap::host lightcap::common lightcap::sim CLI11::CLI11)
 target_sources(lightcap PRIVATE cli/handeye_command.cc)
+target_sources(lightcap PRIVATE cli/estimate_command.cc cli/compare_command.cc)

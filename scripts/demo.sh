@@ -4,9 +4,10 @@
 # Today that is: simulate the default studio (sim/scenarios/default.yaml: 6 witness cameras, a principal camera,
 # 4 spot lamps, 30 probe positions) into a session folder with ground truth, check the studio description the
 # host sees, summarise the recorded feature log, calibrate every witness and the principal camera from it (one
-# bundle adjustment), calibrate the rig → probe-camera transform (hand-eye), register every probe capture, and
-# probe libcamera through the edge daemon. As light estimation lands, this becomes `lightcap demo`: real edge
-# processes streaming over tcp://127.0.0.1, then calibrate → handeye → register → estimate → export, printing the lights against the truth.
+# bundle adjustment), calibrate the rig → probe-camera transform (hand-eye), register every probe capture, estimate
+# every light from the probes' blobs (features level) and print them against the truth, and probe libcamera through
+# the edge daemon. This becomes `lightcap demo` (issue 8): real edge processes streaming over tcp://127.0.0.1, then
+# calibrate → handeye → register → estimate → export.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh >/dev/null
@@ -25,6 +26,10 @@ echo "== hand-eye: the rig → probe-camera transform from the probe's views of 
 $lightcap handeye "$out/session"
 echo "== registration: the probe camera's pose at every probe capture, from the rig markers"
 $lightcap register "$out/session"
+echo "== lights: blobs matched across the registered probes, triangulated, direction and fall-off fitted"
+$lightcap estimate "$out/session"
+echo "== the lights against the simulator's truth (the paper's table)"
+$lightcap compare "$out/session"
 echo "== edge unit: libcamera"
 build/bin/lightcap-edge --list-cameras 2>/dev/null
-echo "== outputs: $out/session, calibration in $out/session/out/ (truth in $out/session/truth/truth.yaml)"
+echo "== outputs: $out/session; calibration, hand-eye, probe poses and lights.json in $out/session/out/ (truth in $out/session/truth/truth.yaml)"

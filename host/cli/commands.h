@@ -19,5 +19,7 @@ void RegisterCalibrateCommand(CLI::App& app, CommandAction* action);
 void RegisterIntrinsicsCommand(CLI::App& app, CommandAction* action);
 void RegisterRegisterCommand(CLI::App& app, CommandAction* action);
 void RegisterHandEyeCommand(CLI::App& app, CommandAction* action);
+void RegisterEstimateCommand(CLI::App& app, CommandAction* action);
+void RegisterCompareCommand(CLI::App& app, CommandAction* action);
 
 }  // namespace lightcap::cli

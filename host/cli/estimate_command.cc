@@ -1,0 +1,166 @@
+// lightcap estimate: every light of a session from its probe blobs and poses (docs/lights.md, DESIGN §2.3, §2.5).
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <numbers>
+#include <optional>
+#include <string>
+
+#include "common/base/error.h"
+#include "common/session/probe_files.h"
+#include "common/session/session_folder.h"
+#include "common/session/truth.h"
+#include "host/cli/commands.h"
+#include "host/lights/light_estimator.h"
+#include "host/lights/lights_file.h"
+#include "host/lights/probe_views.h"
+
+namespace lightcap::cli {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
+struct EstimateArgs {
+  std::string session;
+  std::string blobs;  // default SESSION/out/blobs.yaml when present, else SESSION/probes/blobs.yaml
+  std::string poses;  // default SESSION/out/probe_poses.yaml
+  bool truth_poses = false;
+  std::string out;  // default SESSION/out/lights.json
+  double centroid_sigma_px = 0.1;
+  double brightness_sigma_rel = 0.01;
+  double gate_sigma = 5.0;
+  std::string lux;  // E@D[:LIGHT]
+};
+
+std::string RelativeToSession(const std::filesystem::path& path, const std::filesystem::path& root) {
+  std::error_code ec;
+  const std::filesystem::path rel = std::filesystem::relative(path, root, ec);
+  if (ec || rel.empty() || *rel.begin() == "..") return path.generic_string();
+  return rel.generic_string();
+}
+
+// "E@D" or "E@D:LIGHT" (lux, metres).
+lights::PhotometricReading ParseLux(const std::string& text) {
+  const std::size_t at = text.find('@');
+  const std::size_t colon = text.find(':', at == std::string::npos ? 0 : at);
+  lights::PhotometricReading r;
+  try {
+    if (at == std::string::npos) throw std::invalid_argument("no @");
+    std::size_t used = 0;
+    const std::string e = text.substr(0, at);
+    r.illuminance_lux = std::stod(e, &used);
+    if (used != e.size()) throw std::invalid_argument("E");
+    const std::string d = text.substr(at + 1, colon == std::string::npos ? std::string::npos : colon - at - 1);
+    r.distance_m = std::stod(d, &used);
+    if (used != d.size()) throw std::invalid_argument("D");
+  } catch (const std::exception&) {
+    throw InputError("--lux: '" + text + "' is not E@D or E@D:LIGHT (illuminance in lux @ distance in m)");
+  }
+  if (colon != std::string::npos) r.light_id = text.substr(colon + 1);
+  return r;
+}
+
+int Run(const EstimateArgs& args) {
+  const session::SessionPaths paths(args.session);
+  const Studio studio = session::ReadSessionStudio(paths);
+  const std::vector<const StudioCamera*> probes = studio.CamerasWithRole(CameraRole::kProbe);
+  if (probes.empty() || !probes.front()->HasIntrinsicParams())
+    throw InputError(InputLocation{paths.StudioYaml().string(), 0, "cameras"},
+                     "no probe camera with intrinsic params (role: probe, kannala_brandt params)");
+  const StudioCamera& probe = *probes.front();
+
+  const std::filesystem::path blobs_path = !args.blobs.empty() ? std::filesystem::path(args.blobs)
+                                           : std::filesystem::exists(paths.OutBlobsYaml()) ? paths.OutBlobsYaml()
+                                                                                           : paths.BlobsYaml();
+  if (!std::filesystem::exists(blobs_path))
+    throw InputError(blobs_path.string() + ": no blobs (images level: run the blob detector first)");
+  const session::ProbeBlobs blobs = session::ReadProbeBlobs(blobs_path);
+  if (blobs.camera_id != probe.id)
+    throw InputError(InputLocation{blobs_path.string(), 0, "camera_id"},
+                     "'" + blobs.camera_id + "' is not the studio's probe camera '" + probe.id + "'");
+
+  lights::ProbeViewList views;
+  std::filesystem::path poses_path;
+  if (args.truth_poses) {
+    poses_path = paths.TruthYaml();
+    if (!std::filesystem::exists(poses_path))
+      throw InputError(poses_path.string() + ": no truth (--truth-poses needs a simulated session)");
+    views = lights::ProbeViewsFromTruth(session::ReadTruth(poses_path));
+  } else {
+    poses_path = args.poses.empty() ? paths.OutDir() / "probe_poses.yaml" : std::filesystem::path(args.poses);
+    if (!std::filesystem::exists(poses_path))
+      throw InputError(poses_path.string() +
+                       ": no probe poses (run lightcap register SESSION first, or pass --poses FILE or --truth-poses)");
+    views = lights::ReadProbePosesFile(poses_path);
+  }
+
+  lights::EstimateOptions options;
+  options.centroid_sigma_px = args.centroid_sigma_px;
+  options.brightness_sigma_rel = args.brightness_sigma_rel;
+  options.gate_sigma = args.gate_sigma;
+  if (!args.lux.empty()) options.photometric = ParseLux(args.lux);
+  lights::LightEstimates e =
+      lights::EstimateLights(probe.intrinsics, views.views, blobs, studio.radiometric_alpha, options);
+  if (!views.failed.empty())
+    e.warnings.insert(e.warnings.begin(), std::to_string(views.failed.size()) +
+                                              " probes failed registration and take no part (" + views.failed.front() +
+                                              (views.failed.size() > 1 ? ", ..." : "") + ")");
+  for (const std::string& w : e.warnings) std::fprintf(stderr, "lightcap: warning: %s\n", w.c_str());
+
+  lights::LightsFileMeta meta;
+  meta.blobs = RelativeToSession(blobs_path, paths.root());
+  meta.poses = RelativeToSession(poses_path, paths.root());
+  meta.probe_camera = probe.id;
+  meta.centroid_sigma_px = options.centroid_sigma_px;
+  meta.brightness_sigma_rel = options.brightness_sigma_rel;
+  meta.gate_sigma = options.gate_sigma;
+  const std::filesystem::path out =
+      args.out.empty() ? paths.OutDir() / lights::kLightsFile : std::filesystem::path(args.out);
+  lights::WriteLightsFile(e, meta, out);
+
+  for (const lights::LightEstimate& l : e.lights) {
+    const Eigen::Vector3d& p = l.triangulation.position_m;
+    std::printf("%s %s: position [%.4f, %.4f, %.4f] m (sigma %.2f mm), %zu probes", l.id.c_str(),
+                lights::FalloffStatusName(l.status), p.x(), p.y(), p.z(),
+                std::sqrt(std::max(0.0, l.triangulation.covariance.trace())) * 1e3, l.triangulation.rays.size());
+    if (l.falloff.has_estimate) {
+      const Eigen::Vector3d& d = l.falloff.direction;
+      std::printf(", direction [%.4f, %.4f, %.4f] (sigma %.3f deg), k2 %.6g", d.x(), d.y(), d.z(),
+                  l.falloff.direction_sigma_rad * kRadToDeg, l.falloff.k2);
+      if (l.falloff.k1 < 0 && l.falloff.k2 > 0)
+        std::printf(", beam angle %.3f deg (sigma %.3f)", l.falloff.BeamAngleRad() * kRadToDeg,
+                    l.falloff.BeamAngleSigmaRad() * kRadToDeg);
+      if (l.intensity_cd) std::printf(", %.6g cd", *l.intensity_cd);
+    }
+    std::printf("\n");
+  }
+  std::printf("%zu lights (%d not ok), %zu single-probe blobs, %d of %d blobs matched, %d probes; wrote %s\n",
+              e.lights.size(), e.NumNotOk(), e.single_probe_lights.size(), e.num_matched_blobs, e.num_blobs,
+              e.num_probes, out.string().c_str());
+  return e.NumNotOk() == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+void RegisterEstimateCommand(CLI::App& app, CommandAction* action) {
+  CLI::App* cmd = app.add_subcommand("estimate", "estimate every light of a session (position, direction, fall-off)");
+  auto args = std::make_shared<EstimateArgs>();
+  cmd->add_option("SESSION", args->session, "session folder (docs/formats.md, \"Session folder\")")->required();
+  cmd->add_option("--blobs", args->blobs,
+                  "blobs file (default SESSION/out/blobs.yaml, else SESSION/probes/blobs.yaml)");
+  auto* poses = cmd->add_option("--poses", args->poses, "probe poses (default SESSION/out/probe_poses.yaml)");
+  cmd->add_flag("--truth-poses", args->truth_poses, "use the simulator's true probe poses (truth/truth.yaml)")
+      ->excludes(poses);
+  cmd->add_option("--out", args->out, "output file (default SESSION/out/lights.json)");
+  cmd->add_option("--centroid-sigma", args->centroid_sigma_px, "sigma of a blob centroid coordinate, px (default 0.1)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--brightness-sigma", args->brightness_sigma_rel,
+                  "relative sigma of a blob brightness (default 0.01)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--gate", args->gate_sigma, "matching and outlier gate in sigma (default 5)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--lux", args->lux, "lux-meter reading E@D[:LIGHT]: E lux at D m on the axis of LIGHT");
+  cmd->callback([action, args] { *action = [args] { return Run(*args); }; });
+}
+
+}  // namespace lightcap::cli

@@ -1,0 +1,50 @@
+// Matching of blobs across probes to light sources, no user input, unknown number of lights (DESIGN §2.3,
+// docs/lights.md "Matching").
+//
+// Hypotheses from ray pairs that nearly meet (every pair tested once; each seed ray's widest-angle partner points
+// are scored by how many of its partners pass through them), greedy by support with lazy re-scoring, verification in
+// every probe (at most one blob per probe per light), then a one-to-one re-assignment of every blob to the
+// triangulated lights, a merge of lights that are one source split in two, and a second re-assignment. Blobs no
+// light takes are single-probe lights.
+//
+//   const std::vector<BlobRay> rays = BuildRays(camera, views, blobs, 0.1);
+//   const Matching m = MatchBlobs(rays, views, {});
+//   for (const std::vector<int>& light : m.lights) ...   // ray indices, one per probe view
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "host/lights/light_triangulation.h"
+#include "host/lights/probe_rays.h"
+
+namespace lightcap::lights {
+
+struct MatchingOptions {
+  double gate_sigma = 5.0;                   // whitened angular gate for every ray–point test
+  double min_triangulation_angle_deg = 1.0;  // a ray pair that meets at less makes no hypothesis
+  double min_distance_m = 0.1;               // hypotheses closer than this to a probe are refused
+  int min_probes = 2;                        // probes a light needs to be kept
+  int verify_rounds = 8;                     // verify → triangulate rounds per accepted hypothesis (until stable)
+  // Exhaustive baseline (for the bench): every ray pair's point is verified in all probes (O(R³)); off = the
+  // seed voting of the header comment.
+  bool exhaustive = false;
+  bool Check(std::string* why) const;
+};
+
+struct MatchingStats {
+  long long pair_tests = 0;     // ray pairs tested for a near-intersection
+  long long hypotheses = 0;     // pairs that passed
+  long long verifications = 0;  // point verifications in all probes
+};
+
+struct Matching {
+  std::vector<std::vector<int>> lights;  // per light, ray indices (distinct views), sorted
+  std::vector<int> unassigned;           // rays no light takes
+  MatchingStats stats;
+};
+
+Matching MatchBlobs(const std::vector<BlobRay>& rays, const std::vector<ProbeView>& views,
+                    const MatchingOptions& options);
+
+}  // namespace lightcap::lights

@@ -1,0 +1,142 @@
+// lightcap estimate and lightcap compare as processes on a simulated session: exit codes, one-line errors,
+// lights.json, the paper's table.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
+#include "common/session/truth.h"
+#include "tests/testing/test_support.h"
+
+namespace lightcap {
+namespace {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+RunResult RunCli(const std::string& args) {
+  const std::string err_file =
+      (std::filesystem::temp_directory_path() / ("lightcap-lights-cli-stderr-" + std::to_string(::getpid()))).string();
+  RunResult result;
+  FILE* pipe = ::popen((std::string(LIGHTCAP_CLI_PATH) + " " + args + " 2>" + err_file).c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream err(err_file);
+  result.err.assign(std::istreambuf_iterator<char>(err), std::istreambuf_iterator<char>());
+  std::filesystem::remove(err_file);
+  return result;
+}
+
+// Without poses estimate is bad input (exit 2, one line saying what to run); with the true poses every lamp is
+// found and compare prints its table with every lamp found (exit 0); a lux reading gives candela; compare without
+// a truth is exit 2.
+TEST(LightsCli, EstimateAndCompareASimulatedSession) {
+  const std::filesystem::path dir = testing::ScratchDir() / "session";
+  const std::string scenario = (testing::SourceDir() / "sim" / "scenarios" / "default.yaml").string();
+  RunResult r = RunCli("simulate " + scenario + " --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunCli("estimate " + dir.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err,
+            "lightcap: " + (dir / "out" / "probe_poses.yaml").string() +
+                ": no probe poses (run lightcap register SESSION first, or pass --poses FILE or --truth-poses)\n");
+  r = RunCli("compare " + dir.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no lights (run lightcap estimate SESSION first)"), std::string::npos) << r.err;
+
+  r = RunCli("estimate " + dir.string() + " --truth-poses");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("4 lights (0 not ok), 0 single-probe blobs"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "lights.json"));
+  r = RunCli("compare " + dir.string());
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("found 4 of 4 lamps seen by >= 2 probes, 0 missed, 0 false lights"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("lamp key = light"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("beam angle (deg)"), std::string::npos) << r.out;
+
+  r = RunCli("estimate " + dir.string() + " --truth-poses --lux 150@2.5:L00 --out " + (dir / "lux.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(dir / "lux.json");
+  const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"intensity_cd\": 937.5"), std::string::npos);  // 150 lx · 2.5² m² on L00's axis
+  r = RunCli("estimate " + dir.string() + " --truth-poses --lux 150 --out " + (dir / "bad.json").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--lux: '150' is not E@D or E@D:LIGHT"), std::string::npos) << r.err;
+
+  std::filesystem::remove_all(dir / "truth");
+  r = RunCli("compare " + dir.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no truth (lightcap compare needs a simulated session)"), std::string::npos) << r.err;
+  std::filesystem::remove_all(dir.parent_path());
+}
+
+// The whole pipeline as a user runs it on the simulated default studio: calibrate → handeye → register → estimate →
+// compare, each a process. Every lamp is found (compare exits 0) and each is within the bars — position 1 cm,
+// direction 0.5°, beam angle 0.5°, k2 2 % — and within 4σ of the σs lights.json states (docs/lights.md "Measured":
+// the errors are ~0.5 mm, ≤ 0.35°, ≤ 0.04°, ≤ 0.4 %; the direction bar is the tight one, for the kicker lamp,
+// whose σ is 0.27°).
+TEST(LightsCli, WholePipelineOnTheDefaultStudio) {
+  const std::filesystem::path dir = testing::ScratchDir() / "session";
+  const std::string scenario = (testing::SourceDir() / "sim" / "scenarios" / "default.yaml").string();
+  for (const std::string& step : {"simulate " + scenario + " --out " + dir.string(), "calibrate " + dir.string(),
+                                  "handeye " + dir.string(), "register " + dir.string(), "estimate " + dir.string()}) {
+    const RunResult r = RunCli(step);
+    ASSERT_EQ(r.exit_code, 0) << step << "\n" << r.out << r.err;
+  }
+  const RunResult r = RunCli("compare " + dir.string());
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  std::printf("%s", r.out.c_str());
+  const session::Truth truth = session::ReadTruth(dir / "truth" / "truth.yaml");
+  std::ifstream in(dir / "out" / "lights.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["lights"].size(), truth.lamps.size());
+  EXPECT_EQ(j["poses"], "out/probe_poses.yaml");
+  for (const session::TruthLamp& lamp : truth.lamps) {
+    const nlohmann::json* best = nullptr;
+    double best_d = 1e9;
+    for (const nlohmann::json& l : j["lights"]) {
+      const Eigen::Vector3d p(l["position_m"][0].get<double>(), l["position_m"][1].get<double>(),
+                              l["position_m"][2].get<double>());
+      if ((p - lamp.position_m).norm() < best_d) {
+        best_d = (p - lamp.position_m).norm();
+        best = &l;
+      }
+    }
+    ASSERT_NE(best, nullptr);
+    const nlohmann::json& l = *best;
+    ASSERT_EQ(l["status"], "ok") << lamp.id;
+    const Eigen::Vector3d d(l["direction"][0].get<double>(), l["direction"][1].get<double>(),
+                            l["direction"][2].get<double>());
+    const double dir_err_deg = std::atan2(d.cross(lamp.direction).norm(), d.dot(lamp.direction)) * 180 / M_PI;
+    const double beam_err_deg = l["beam_angle_deg"].get<double>() - lamp.BeamAngleRad() * 180 / M_PI;
+    const double k2_err = l["k2"].get<double>() - lamp.k2;
+    const Eigen::Vector3d sigma(l["position_sigma_m"][0].get<double>(), l["position_sigma_m"][1].get<double>(),
+                                l["position_sigma_m"][2].get<double>());
+    EXPECT_LT(best_d, 0.01) << lamp.id;
+    EXPECT_LT(best_d, 4 * sigma.norm()) << lamp.id;
+    EXPECT_LT(dir_err_deg, 0.5) << lamp.id;
+    EXPECT_LT(dir_err_deg, 4 * l["direction_sigma_deg"].get<double>()) << lamp.id;
+    EXPECT_LT(std::abs(beam_err_deg), 0.5) << lamp.id;
+    EXPECT_LT(std::abs(beam_err_deg), 4 * l["beam_angle_sigma_deg"].get<double>()) << lamp.id;
+    EXPECT_LT(std::abs(k2_err / lamp.k2), 0.02) << lamp.id;
+    EXPECT_LT(std::abs(k2_err), 4 * l["k2_sigma"].get<double>()) << lamp.id;
+  }
+  std::filesystem::remove_all(dir.parent_path());
+}
+
+}  // namespace
+}  // namespace lightcap

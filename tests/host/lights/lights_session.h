@@ -1,0 +1,55 @@
+// Test support of host/lights: simulated sessions (features level) written once per process and read back as
+// lightcap estimate reads them, with the truth and the estimator's inputs.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/session/probe_files.h"
+#include "common/session/truth.h"
+#include "common/studio/studio.h"
+#include "host/lights/light_estimator.h"
+#include "host/lights/probe_views.h"
+#include "sim/scenario.h"
+
+namespace lightcap::lights::testing {
+
+struct LightsSession {
+  std::filesystem::path dir;
+  session::Truth truth;
+  Studio studio;
+  CameraIntrinsics probe_camera;
+  session::ProbeBlobs blobs;
+  std::vector<ProbeView> truth_views;
+};
+
+// sim/scenarios/<scenario_file> at features level with noise seed `seed`, edited by `edit` (if set), in a folder
+// under the temp dir named `name` and the process id. The caller removes it.
+LightsSession MakeLightsSession(const std::string& scenario_file, uint64_t seed, const std::string& name,
+                                const std::function<void(sim::Scenario*)>& edit = {});
+
+// A session removed when it goes out of scope (for the once-per-process sessions of the tests).
+struct ScopedLightsSession {
+  explicit ScopedLightsSession(LightsSession s) : session(std::move(s)) {}
+  ~ScopedLightsSession() {
+    std::error_code ec;
+    std::filesystem::remove_all(session.dir, ec);
+  }
+  ScopedLightsSession(const ScopedLightsSession&) = delete;
+  ScopedLightsSession& operator=(const ScopedLightsSession&) = delete;
+  LightsSession session;
+};
+
+// The probe poses as lightcap register finds them, with the true witness cameras and the true T_rig_cam (so the
+// poses carry the registration's own error and covariance only): registers every capture, writes
+// out/probe_poses.yaml and reads it back with ReadProbePosesFile. *failed receives the failed probes' count.
+ProbeViewList RegisteredViews(const LightsSession& s, int* failed);
+
+// The truth lamp of every blob of a probe (blob_lamps), or "" when the truth has no list.
+const std::string& BlobLamp(const session::Truth& truth, int probe_index, int blob_index);
+
+}  // namespace lightcap::lights::testing
