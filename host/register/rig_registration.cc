@@ -150,41 +150,42 @@ ceres::Solver::Options SmallSolverOptions() {
   return s;
 }
 
+// One (camera, marker)'s linearisation at the window's rig pose, for σ = 1, shared by its detections.
+struct MarkerLinearisation {
+  Linearised unit;  // the projection (pixels) in place of the residual; Jacobians for σ = 1
+  double weight = 0;  // Σ 1/σᵢ² of the detections used
+  bool ok = false;
+};
+
 // The rig pose on a subset of observations (the motion check's window halves) by one Gauss–Newton step from the
-// window's optimum T (the subset's optimum is within its noise of T, where the problem is linear to ≪ 1 %). Returns
-// false when the subset does not constrain the pose; *cov is the measurement-only covariance.
-bool RefineOnSubset(const Rig& rig, const std::vector<WitnessCamera>& cams, const CameraBlocks& blocks,
+// window's optimum T, at which `at_T` holds every (camera, marker)'s linearisation (the subset's optimum is within
+// its noise of T, where the problem is linear to ≪ 1 %). Per (camera, marker) of the subset: W = Σ 1/σᵢ² and
+// Σ uᵢ/σᵢ² of its detections; with the σ = 1 Jacobian J₁ of the one projection π, Σᵢ JᵢᵀJᵢ = W·J₁ᵀJ₁ and
+// Σᵢ Jᵢᵀrᵢ = J₁ᵀ(W·π − Σ uᵢ/σᵢ²). Returns false when the subset does not constrain the pose; *cov is the
+// measurement-only covariance.
+bool RefineOnSubset(const std::map<std::pair<int, int>, MarkerLinearisation>& at_T,
                     const std::vector<MarkerObservation>& obs, const std::vector<AssignedObservation>& subset,
                     Rigid3d* T, Mat6* cov) {
-  // Per (camera, marker): W = Σ 1/σᵢ² and Σ uᵢ/σᵢ² of its detections. With the σ = 1 residual π − u and Jacobian J₁
-  // of the one projection π, Σᵢ Jᵢᵀ Jᵢ = W·J₁ᵀJ₁ and Σᵢ Jᵢᵀ rᵢ = J₁ᵀ(W·π − Σ uᵢ/σᵢ²).
   struct Sums {
-    int first = -1;  // an observation of the group (camera and σ-free linearisation)
     double w = 0;
     Eigen::Vector2d wu = Eigen::Vector2d::Zero();
   };
-  std::map<std::pair<int, int>, Sums> groups;
+  std::map<std::pair<int, int>, Sums> sums;
   for (const AssignedObservation& a : subset) {
     const MarkerObservation& o = obs[a.observation];
-    Sums& g = groups[{o.camera, a.marker}];
-    if (g.first < 0) g.first = a.observation;
+    Sums& g = sums[{o.camera, a.marker}];
     const double w = 1.0 / (o.sigma_px * o.sigma_px);
     g.w += w;
     g.wu += w * o.uv_px;
   }
   Mat6 H = Mat6::Zero();
   Vec6 g = Vec6::Zero();
-  const calib::PoseBlock rb = calib::ToPoseBlock(*T);
-  for (const auto& [key, sums] : groups) {
-    MarkerObservation unit = obs[sums.first];
-    unit.sigma_px = 1.0;
-    Eigen::Vector2d r;
-    Eigen::Matrix<double, 2, 6> J;
-    if (!LineariseRig(unit, rig.markers[key.second].position_rig_m, cams[key.first], blocks.pose[key.first], rb, &r, &J))
-      continue;
-    const Eigen::Vector2d projected = r + unit.uv_px;
-    H += sums.w * J.transpose() * J;
-    g += J.transpose() * (sums.w * projected - sums.wu);
+  for (const auto& [key, s] : sums) {
+    const auto it = at_T.find(key);
+    if (it == at_T.end() || !it->second.ok) continue;
+    const Linearised& l = it->second.unit;
+    H += s.w * l.J_rig.transpose() * l.J_rig;
+    g += l.J_rig.transpose() * (s.w * l.r - s.wu);
   }
   Eigen::SelfAdjointEigenSolver<Mat6> es(H);
   if (!(es.eigenvalues()(0) > 1e-12 * std::max(1.0, es.eigenvalues()(5)))) return false;
@@ -215,24 +216,27 @@ void RefinePoint(const std::vector<std::pair<int, MarkerObservation>>& observati
     }
     return c;
   };
-  Eigen::Matrix3d H;
-  Eigen::Vector3d g;
+  Eigen::Matrix3d H, H_trial;
+  Eigen::Vector3d g, g_trial;
   double c = cost(*X, &H, &g);
   for (int iter = 0; iter < 10 && std::isfinite(c); ++iter) {
     Eigen::Vector3d step = -H.ldlt().solve(g);
     if (!step.allFinite()) return;
     bool accepted = false;
     for (int halving = 0; halving < 4; ++halving) {
-      if (cost(*X + step, nullptr, nullptr) <= c) {
+      const double c_trial = cost(*X + step, &H_trial, &g_trial);  // the next iteration's normal equations
+      if (c_trial <= c) {
         accepted = true;
+        c = c_trial;
         break;
       }
       step *= 0.5;
     }
     if (!accepted) return;
     *X += step;
+    H = H_trial;
+    g = g_trial;
     if (step.norm() < 1e-7) return;  // at the optimum to 0.1 µm, ≪ the marker σ (≥ 50 µm)
-    c = cost(*X, &H, &g);
   }
 }
 
@@ -375,6 +379,13 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
       for (std::size_t b = a + 1; b < ts.size(); ++b) {
         const Track &ta = tracks[ts[a]], &tb = tracks[ts[b]];
         if (ta.cam == tb.cam) continue;
+        // A pair already inside a candidate grows into that candidate again (the growth takes the closest track
+        // of every camera around the same point): skip it.
+        bool known = false;
+        for (const Candidate& c : found)
+          known = known || (std::binary_search(c.tracks.begin(), c.tracks.end(), ts[a]) &&
+                            std::binary_search(c.tracks.begin(), c.tracks.end(), ts[b]));
+        if (known) continue;
         Eigen::Vector3d X;
         if (!IntersectRays({blocks.centre[ta.cam], blocks.centre[tb.cam]}, {ta.dir, tb.dir}, &X)) continue;
         double da, db;
@@ -660,16 +671,11 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
   std::set<std::pair<int, uint64_t>> frames_used;
   // The Jacobians depend on the projected marker, not on the measured centroid: one linearisation per (camera,
   // marker) for σ = 1, weighted by Σ 1/σᵢ² of its detections, serves them all.
-  struct Group {
-    Linearised unit;  // σ = 1, the projection (pixels) in place of the residual
-    double weight = 0;
-    bool ok = false;
-  };
-  std::map<std::pair<int, int>, Group> groups;
+  std::map<std::pair<int, int>, MarkerLinearisation> groups;
   for (const AssignedObservation& a : assigned) {
     const MarkerObservation& o = obs[a.observation];
     auto [it, fresh] = groups.try_emplace({o.camera, a.marker});
-    Group& g = it->second;
+    MarkerLinearisation& g = it->second;
     if (fresh) {
       g.ok = Linearise(o, rig.markers[a.marker].position_rig_m, cams[o.camera], blocks.pose[o.camera], rig_block,
                        &g.unit);
@@ -741,8 +747,8 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
     }
     Rigid3d T1 = T, T2 = T;
     Mat6 C1, C2;
-    if (!first.empty() && !second.empty() && RefineOnSubset(rig, cams, blocks, obs, first, &T1, &C1) &&
-        RefineOnSubset(rig, cams, blocks, obs, second, &T2, &C2)) {
+    if (!first.empty() && !second.empty() && RefineOnSubset(groups, obs, first, &T1, &C1) &&
+        RefineOnSubset(groups, obs, second, &T2, &C2)) {
       double s2 = 0;
       for (const RigMarker& m : rig.markers) s2 += (T1 * m.position_rig_m - T2 * m.position_rig_m).squaredNorm();
       e.motion_m = std::sqrt(s2 / rig.markers.size());
