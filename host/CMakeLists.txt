@@ -10,7 +10,8 @@ set(report_sources report/plot.cc)
 lightcap_find(nlohmann_json DEBIAN nlohmann-json3-dev)
 set(lights_sources lights/probe_rays.cc lights/probe_views.cc lights/light_triangulation.cc lights/blob_matching.cc
                    lights/falloff_fit.cc lights/light_estimator.cc lights/lights_file.cc lights/light_compare.cc
-                   lights/synthetic_lights.cc)
+                   lights/synthetic_lights.cc lights/radiometric.cc)
+list(APPEND lights_sources lights/blob_detector.cc)
 lightcap_add_library(host
   SOURCES ${calib_sources} ${register_sources} ${report_sources} ${lights_sources}
   PUBLIC_DEPS lightcap::common Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs
@@ -20,4 +21,6 @@ lightcap_add_executable(lightcap
           cli/calibrate_command.cc cli/intrinsics_command.cc cli/register_command.cc cli/progress_line.cc
   DEPS lightcap::host lightcap::common lightcap::sim CLI11::CLI11)
 target_sources(lightcap PRIVATE cli/handeye_command.cc)
-target_sources(lightcap PRIVATE cli/estimate_command.cc cli/compare_command.cc)
+target_sources(lightcap PRIVATE cli/estimate_command.cc cli/compare_command.cc cli/lights_inputs.cc
+                                cli/radiometric_command.cc)
+target_sources(lightcap PRIVATE cli/blobs_command.cc)

@@ -21,5 +21,7 @@ void RegisterRegisterCommand(CLI::App& app, CommandAction* action);
 void RegisterHandEyeCommand(CLI::App& app, CommandAction* action);
 void RegisterEstimateCommand(CLI::App& app, CommandAction* action);
 void RegisterCompareCommand(CLI::App& app, CommandAction* action);
+void RegisterRadiometricCommand(CLI::App& app, CommandAction* action);
+void RegisterBlobsCommand(CLI::App& app, CommandAction* action);
 
 }  // namespace lightcap::cli

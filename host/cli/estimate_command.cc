@@ -11,6 +11,8 @@
 #include "common/session/session_folder.h"
 #include "common/session/truth.h"
 #include "host/cli/commands.h"
+#include "host/cli/lights_inputs.h"
+#include "host/lights/radiometric.h"
 #include "host/lights/light_estimator.h"
 #include "host/lights/lights_file.h"
 #include "host/lights/probe_views.h"
@@ -22,21 +24,26 @@ constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 struct EstimateArgs {
   std::string session;
-  std::string blobs;  // default SESSION/out/blobs.yaml when present, else SESSION/probes/blobs.yaml
-  std::string poses;  // default SESSION/out/probe_poses.yaml
-  bool truth_poses = false;
-  std::string out;  // default SESSION/out/lights.json
-  double centroid_sigma_px = 0.1;
-  double brightness_sigma_rel = 0.01;
+  LightsInputOptions in;  // blobs, poses, σs
+  std::string out;        // default SESSION/out/lights.json
   double gate_sigma = 5.0;
   std::string lux;  // E@D[:LIGHT]
 };
 
-std::string RelativeToSession(const std::filesystem::path& path, const std::filesystem::path& root) {
-  std::error_code ec;
-  const std::filesystem::path rel = std::filesystem::relative(path, root, ec);
-  if (ec || rel.empty() || *rel.begin() == "..") return path.generic_string();
-  return rel.generic_string();
+// α of the probe lens: SESSION/out/radiometric.yaml (lightcap radiometric) when present, else studio.yaml's
+// radiometric_alpha, else none (EstimateLights warns and uses 0).
+std::optional<double> RadiometricAlphaOf(const session::SessionPaths& paths, const Studio& studio,
+                                         const std::string& probe_id) {
+  const std::filesystem::path file = paths.OutDir() / lights::kRadiometricFile;
+  if (std::filesystem::exists(file)) {
+    const lights::RadiometricAlpha a = lights::ReadRadiometricFile(file);
+    if (a.camera_id != probe_id)
+      throw InputError(InputLocation{file.string(), 0, "camera_id"},
+                       "'" + a.camera_id + "' is not the studio's probe camera '" + probe_id + "'");
+    std::fprintf(stderr, "lightcap: alpha %.5g (sigma %.2g) from %s\n", a.alpha, a.alpha_sigma, file.string().c_str());
+    return a.alpha;
+  }
+  return studio.radiometric_alpha;
 }
 
 // "E@D" or "E@D:LIGHT" (lux, metres).
@@ -62,45 +69,19 @@ lights::PhotometricReading ParseLux(const std::string& text) {
 
 int Run(const EstimateArgs& args) {
   const session::SessionPaths paths(args.session);
-  const Studio studio = session::ReadSessionStudio(paths);
-  const std::vector<const StudioCamera*> probes = studio.CamerasWithRole(CameraRole::kProbe);
-  if (probes.empty() || !probes.front()->HasIntrinsicParams())
-    throw InputError(InputLocation{paths.StudioYaml().string(), 0, "cameras"},
-                     "no probe camera with intrinsic params (role: probe, kannala_brandt params)");
-  const StudioCamera& probe = *probes.front();
-
-  const std::filesystem::path blobs_path = !args.blobs.empty() ? std::filesystem::path(args.blobs)
-                                           : std::filesystem::exists(paths.OutBlobsYaml()) ? paths.OutBlobsYaml()
-                                                                                           : paths.BlobsYaml();
-  if (!std::filesystem::exists(blobs_path))
-    throw InputError(blobs_path.string() + ": no blobs (images level: run the blob detector first)");
-  const session::ProbeBlobs blobs = session::ReadProbeBlobs(blobs_path);
-  if (blobs.camera_id != probe.id)
-    throw InputError(InputLocation{blobs_path.string(), 0, "camera_id"},
-                     "'" + blobs.camera_id + "' is not the studio's probe camera '" + probe.id + "'");
-
-  lights::ProbeViewList views;
-  std::filesystem::path poses_path;
-  if (args.truth_poses) {
-    poses_path = paths.TruthYaml();
-    if (!std::filesystem::exists(poses_path))
-      throw InputError(poses_path.string() + ": no truth (--truth-poses needs a simulated session)");
-    views = lights::ProbeViewsFromTruth(session::ReadTruth(poses_path));
-  } else {
-    poses_path = args.poses.empty() ? paths.OutDir() / "probe_poses.yaml" : std::filesystem::path(args.poses);
-    if (!std::filesystem::exists(poses_path))
-      throw InputError(poses_path.string() +
-                       ": no probe poses (run lightcap register SESSION first, or pass --poses FILE or --truth-poses)");
-    views = lights::ReadProbePosesFile(poses_path);
-  }
+  const LightsInputs in = ReadLightsInputs(paths, args.in);
+  const StudioCamera& probe = in.probe;
+  const session::ProbeBlobs& blobs = in.blobs;
+  const lights::ProbeViewList& views = in.views;
+  const std::optional<double> alpha = RadiometricAlphaOf(paths, in.studio, probe.id);
 
   lights::EstimateOptions options;
-  options.centroid_sigma_px = args.centroid_sigma_px;
-  options.brightness_sigma_rel = args.brightness_sigma_rel;
+  options.centroid_sigma_px = args.in.centroid_sigma_px;
+  options.brightness_sigma_rel = args.in.brightness_sigma_rel;
   options.gate_sigma = args.gate_sigma;
   if (!args.lux.empty()) options.photometric = ParseLux(args.lux);
   lights::LightEstimates e =
-      lights::EstimateLights(probe.intrinsics, views.views, blobs, studio.radiometric_alpha, options);
+      lights::EstimateLights(probe.intrinsics, views.views, blobs, alpha, options);
   if (!views.failed.empty())
     e.warnings.insert(e.warnings.begin(), std::to_string(views.failed.size()) +
                                               " probes failed registration and take no part (" + views.failed.front() +
@@ -108,8 +89,8 @@ int Run(const EstimateArgs& args) {
   for (const std::string& w : e.warnings) std::fprintf(stderr, "lightcap: warning: %s\n", w.c_str());
 
   lights::LightsFileMeta meta;
-  meta.blobs = RelativeToSession(blobs_path, paths.root());
-  meta.poses = RelativeToSession(poses_path, paths.root());
+  meta.blobs = RelativeToSession(in.blobs_path, paths.root());
+  meta.poses = RelativeToSession(in.poses_path, paths.root());
   meta.probe_camera = probe.id;
   meta.centroid_sigma_px = options.centroid_sigma_px;
   meta.brightness_sigma_rel = options.brightness_sigma_rel;
@@ -146,17 +127,8 @@ void RegisterEstimateCommand(CLI::App& app, CommandAction* action) {
   CLI::App* cmd = app.add_subcommand("estimate", "estimate every light of a session (position, direction, fall-off)");
   auto args = std::make_shared<EstimateArgs>();
   cmd->add_option("SESSION", args->session, "session folder (docs/formats.md, \"Session folder\")")->required();
-  cmd->add_option("--blobs", args->blobs,
-                  "blobs file (default SESSION/out/blobs.yaml, else SESSION/probes/blobs.yaml)");
-  auto* poses = cmd->add_option("--poses", args->poses, "probe poses (default SESSION/out/probe_poses.yaml)");
-  cmd->add_flag("--truth-poses", args->truth_poses, "use the simulator's true probe poses (truth/truth.yaml)")
-      ->excludes(poses);
+  AddLightsInputOptions(cmd, &args->in);
   cmd->add_option("--out", args->out, "output file (default SESSION/out/lights.json)");
-  cmd->add_option("--centroid-sigma", args->centroid_sigma_px, "sigma of a blob centroid coordinate, px (default 0.1)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--brightness-sigma", args->brightness_sigma_rel,
-                  "relative sigma of a blob brightness (default 0.01)")
-      ->check(CLI::PositiveNumber);
   cmd->add_option("--gate", args->gate_sigma, "matching and outlier gate in sigma (default 5)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--lux", args->lux, "lux-meter reading E@D[:LIGHT]: E lux at D m on the axis of LIGHT");

@@ -33,6 +33,13 @@ std::mt19937_64 TestRng();
 // for inspection when the test fails.
 std::filesystem::path ScratchDir();
 
+// The exit code, stdout and stderr (captured apart) of `command_line` run through the shell (/bin/sh -c).
+struct CommandResult {
+  int exit_code = -1;  // -1 when the process did not exit normally or could not start
+  std::string out, err;
+};
+CommandResult RunCommand(const std::string& command_line);
+
 // The message of the InputError `fn` throws: "no exception" when it throws nothing, "unexpected exception: ..."
 // when it throws something else, so that a comparison with the expected one-line message fails visibly.
 template <typename Fn>

@@ -17,29 +17,11 @@
 namespace lightcap {
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
+using RunResult = lightcap::testing::CommandResult;
 
 // Runs `lightcap ARGS` through the shell, capturing stdout and stderr separately.
 RunResult RunCli(const std::string& args) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path();
-  const std::string err_file = (dir / ("lightcap-cli-stderr-" + std::to_string(::getpid()))).string();
-  const std::string command = std::string(LIGHTCAP_CLI_PATH) + " " + args + " 2>" + err_file;
-  RunResult result;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
-  const int status = ::pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream err(err_file);
-  result.err.assign(std::istreambuf_iterator<char>(err), std::istreambuf_iterator<char>());
-  std::filesystem::remove(err_file);
-  return result;
+  return lightcap::testing::RunCommand(std::string(LIGHTCAP_CLI_PATH) + " " + args);
 }
 
 int CountLines(const std::string& text) {

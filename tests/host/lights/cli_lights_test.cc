@@ -19,27 +19,10 @@
 namespace lightcap {
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out, err;
-};
+using RunResult = lightcap::testing::CommandResult;
 
-RunResult RunCli(const std::string& args) {
-  const std::string err_file =
-      (std::filesystem::temp_directory_path() / ("lightcap-lights-cli-stderr-" + std::to_string(::getpid()))).string();
-  RunResult result;
-  FILE* pipe = ::popen((std::string(LIGHTCAP_CLI_PATH) + " " + args + " 2>" + err_file).c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
-  const int status = ::pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream err(err_file);
-  result.err.assign(std::istreambuf_iterator<char>(err), std::istreambuf_iterator<char>());
-  std::filesystem::remove(err_file);
-  return result;
-}
+// `lightcap ARGS`, stdout and stderr captured apart.
+RunResult RunCli(const std::string& args) { return lightcap::testing::RunCommand(std::string(LIGHTCAP_CLI_PATH) + " " + args); }
 
 // Without poses estimate is bad input (exit 2, one line saying what to run); with the true poses every lamp is
 // found and compare prints its table with every lamp found (exit 0); a lux reading gives candela; compare without
@@ -136,6 +119,51 @@ TEST(LightsCli, WholePipelineOnTheDefaultStudio) {
     EXPECT_LT(std::abs(k2_err), 4 * l["k2_sigma"].get<double>()) << lamp.id;
   }
   std::filesystem::remove_all(dir.parent_path());
+}
+
+// lightcap radiometric on the simulated lens bench: bad input is exit 2 with one line, a gate no blob passes is a
+// refused fit (exit 1, says why), with the true poses α is written and within 4σ of the simulator's; lightcap
+// estimate then takes α from out/radiometric.yaml (before studio.yaml's) and says so.
+TEST(LightsCli, RadiometricCalibrationFeedsEstimate) {
+  const std::filesystem::path scratch = testing::ScratchDir();  // fresh on every call: once per test
+  const std::filesystem::path bench = scratch / "bench";
+  const std::string scenarios = (testing::SourceDir() / "sim" / "scenarios").string();
+  RunResult r = RunCli("simulate " + scenarios + "/radiometric.yaml --out " + bench.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunCli("radiometric " + bench.string() + " --lamp 0,0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "lightcap: --lamp: '0,0' is not X,Y,Z (the lamp's position in metres, world)\n");
+  r = RunCli("radiometric " + bench.string() + " --lamp 0,0,3.5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no probe poses (run lightcap register SESSION first"), std::string::npos) << r.err;
+  r = RunCli("radiometric " + bench.string() + " --lamp 0,0,3.5 --truth-poses --max-angle 1e-6");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("0 samples of the lamp, need 6"), std::string::npos) << r.err;
+  r = RunCli("radiometric " + bench.string() + " --lamp 0,0,3.5 --truth-poses");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("from 145 samples"), std::string::npos) << r.out;
+  const std::filesystem::path file = bench / "out" / "radiometric.yaml";
+  ASSERT_TRUE(std::filesystem::exists(file));
+  std::ifstream in(file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto number = [&](const std::string& key) {
+    const std::size_t at = text.find("\n" + key + ": ");
+    return at == std::string::npos ? std::nan("") : std::stod(text.substr(at + key.size() + 3));
+  };
+  const double alpha = number("alpha"), sigma = number("alpha_sigma");
+  EXPECT_NEAR(alpha, -0.05, 4 * sigma);
+  EXPECT_GT(sigma, 0);
+
+  // The default studio with the bench's file in its out/: estimate uses it.
+  const std::filesystem::path dir = scratch / "studio_alpha";
+  r = RunCli("simulate " + scenarios + "/default.yaml --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::filesystem::create_directories(dir / "out");
+  std::filesystem::copy_file(file, dir / "out" / "radiometric.yaml");
+  r = RunCli("estimate " + dir.string() + " --truth-poses");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("from " + (dir / "out" / "radiometric.yaml").string()), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("radiometric_alpha is not measured"), std::string::npos) << r.err;
 }
 
 }  // namespace

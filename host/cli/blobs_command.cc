@@ -1,0 +1,108 @@
+// lightcap blobs: the light blobs of every probe image of a session (docs/lights.md "Blob detection").
+#include <cstdio>
+#include <memory>
+#include <numbers>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+#include "common/base/error.h"
+#include "common/session/probe_files.h"
+#include "common/session/session_folder.h"
+#include "host/cli/commands.h"
+#include "host/cli/lights_inputs.h"
+#include "host/cli/progress_line.h"
+#include "host/lights/blob_detector.h"
+
+namespace lightcap::cli {
+namespace {
+
+struct BlobsArgs {
+  std::string session;
+  std::string out;  // default SESSION/out/blobs.yaml
+  double threshold_rel = lights::BlobDetectorOptions{}.threshold_rel;
+  double min_area_px = lights::BlobDetectorOptions{}.min_area_px;
+  double field_of_view_deg = 190.0;
+};
+
+// The linear HDR image of a capture as CV_32FC3 (B G R); one-line InputError when it cannot be read.
+cv::Mat ReadProbeImage(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path.string() + ": no such file");
+  const std::string name = path.string();
+  if (!cv::haveImageReader(name)) {
+    throw InputError(
+        name + ": this OpenCV cannot read " + path.extension().string() +
+        (path.extension() == ".exr" ? " (built without OpenEXR, or OPENCV_IO_ENABLE_OPENEXR=0: use .hdr)" : " files"));
+  }
+  cv::Mat image = cv::imread(name, cv::IMREAD_ANYDEPTH | cv::IMREAD_COLOR);
+  if (image.empty()) throw InputError(name + ": unreadable image");
+  if (image.type() != CV_32FC3)
+    throw InputError(name + ": not a linear HDR image (32-bit float RGB; .hdr or .exr), OpenCV type " +
+                     std::to_string(image.type()));
+  return image;
+}
+
+int Run(const BlobsArgs& args) {
+  const session::SessionPaths paths(args.session);
+  const Studio studio = session::ReadSessionStudio(paths);
+  const StudioCamera& probe = SessionProbeCamera(studio, paths);
+  if (!std::filesystem::exists(paths.CapturesYaml()))
+    throw InputError(paths.CapturesYaml().string() + ": no probe captures");
+  const session::ProbeCaptures captures = session::ReadProbeCaptures(paths.CapturesYaml());
+  if (captures.camera_id != probe.id)
+    throw InputError(InputLocation{paths.CapturesYaml().string(), 0, "camera_id"},
+                     "'" + captures.camera_id + "' is not the studio's probe camera '" + probe.id + "'");
+  for (const session::ProbeCapture& c : captures.captures)
+    if (c.hdr_file.empty())
+      throw InputError(
+          InputLocation{paths.CapturesYaml().string(), 0, "captures[" + std::to_string(c.probe_index) + "].hdr_file"},
+          "probe " + std::to_string(c.probe_index) +
+              " has no linear HDR image (merging LDR brackets is not supported yet)");
+
+  lights::BlobDetectorOptions options;
+  options.threshold_rel = args.threshold_rel;
+  options.min_area_px = args.min_area_px;
+  options.max_field_angle_rad = 0.5 * args.field_of_view_deg * std::numbers::pi / 180.0;
+  std::string why;
+  if (!options.Check(&why)) throw InputError("blobs: " + why);
+
+  session::ProbeBlobs blobs;
+  blobs.camera_id = probe.id;
+  ProgressLine progress;
+  int total = 0, rejected = 0, hot = 0;
+  for (const session::ProbeCapture& c : captures.captures) {
+    const std::filesystem::path path = paths.Resolve(c.hdr_file);
+    const lights::BlobDetection d =
+        lights::DetectBlobs(ReadProbeImage(path), probe.intrinsics, options, {}, path.string());
+    blobs.probes.push_back({c.probe_index, d.blobs});
+    total += static_cast<int>(d.blobs.size());
+    rejected += d.rejected_border + d.rejected_small + d.rejected_dim + d.rejected_dark;
+    hot += d.hot_pixels;
+    progress.Update("probe blobs", static_cast<int>(blobs.probes.size()), static_cast<int>(captures.captures.size()),
+                    std::to_string(d.blobs.size()) + " blobs in probe " + std::to_string(c.probe_index));
+  }
+  const std::filesystem::path out = args.out.empty() ? paths.OutBlobsYaml() : std::filesystem::path(args.out);
+  session::WriteProbeBlobs(blobs, out);
+  std::printf("%d blobs in %zu probes (%d components rejected, %d hot pixels); wrote %s\n", total, blobs.probes.size(),
+              rejected, hot, out.string().c_str());
+  return 0;
+}
+
+}  // namespace
+
+void RegisterBlobsCommand(CLI::App& app, CommandAction* action) {
+  CLI::App* cmd = app.add_subcommand("blobs", "detect the light blobs of every probe image of a session");
+  auto args = std::make_shared<BlobsArgs>();
+  cmd->add_option("SESSION", args->session, "session folder (docs/formats.md, \"Session folder\")")->required();
+  cmd->add_option("--out", args->out, "output file (default SESSION/out/blobs.yaml)");
+  cmd->add_option("--threshold", args->threshold_rel,
+                  "threshold relative to the image's robust maximum, clamped to 4-16x the background (default 0.01)")
+      ->check(CLI::Range(1e-9, 0.999999));
+  cmd->add_option("--min-area", args->min_area_px, "smallest blob, pixels at the threshold (default 9)")
+      ->check(CLI::Range(1.0, 1e9));
+  cmd->add_option("--field-of-view", args->field_of_view_deg,
+                  "the probe lens's image circle, full angle in degrees (default 190)")
+      ->check(CLI::Range(1.0, 360.0));
+  cmd->callback([action, args] { *action = [args] { return Run(*args); }; });
+}
+
+}  // namespace lightcap::cli
