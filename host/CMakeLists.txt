@@ -5,7 +5,8 @@ set(calib_sources calib/calibration_data.cc calib/pose_manifold.cc calib/bundle_
                   calib/calibration_model.cc calib/synthetic_scene.cc calib/session_input.cc
                   calib/calibration_report.cc)
 set(register_sources register/rig_registration.cc register/rig_geometry.cc register/rig_costs.cc
-                     register/marker_log.cc register/probe_registration.cc register/hand_eye.cc)
+                     register/marker_log.cc register/probe_registration.cc register/hand_eye.cc
+                     register/still_window.cc)
 set(report_sources report/plot.cc)
 lightcap_find(nlohmann_json DEBIAN nlohmann-json3-dev)
 set(lights_sources lights/probe_rays.cc lights/probe_views.cc lights/light_triangulation.cc lights/blob_matching.cc

@@ -24,6 +24,7 @@
 #include "host/calib/reprojection_cost.h"
 #include "host/register/rig_costs.h"
 #include "host/register/rig_geometry.h"
+#include "host/register/still_window.h"
 
 namespace lightcap::reg {
 namespace {
@@ -66,41 +67,6 @@ std::string Length(double m, const char* unit) {
 std::string MovedProblem(double motion_m, const RegistrationOptions& options) {
   return "the rig moved " + Length(motion_m, "mm") + " during the capture window (limit " +
          Length(options.max_motion_m, "mm") + ")";
-}
-
-// T ⊞ (ω, υ): R·Exp(ω), t + υ.
-Rigid3d PlusPose(const Rigid3d& T, const Vec6& d) {
-  return Rigid3d(T.rotation * AngleAxisToQuaternion(d.head<3>()), T.translation + d.tail<3>());
-}
-// T2 ⊟ T1 = (Log(R1ᵀR2), t2 − t1).
-Vec6 MinusPose(const Rigid3d& T2, const Rigid3d& T1) {
-  Vec6 d;
-  d.head<3>() = QuaternionToAngleAxis(T1.rotation.conjugate() * T2.rotation);
-  d.tail<3>() = T2.translation - T1.translation;
-  return d;
-}
-// The still marker's detections of one camera collapsed to one observation: the inverse-variance weighted mean
-// centroid with σ = (Σ 1/σᵢ²)^(−½). The rig and the witness are fixed over the window, so every detection has the same
-// projection π and Σᵢ ‖(π − uᵢ)/σᵢ‖² = ‖(π − ū)/σ̄‖² + const: the same optimum and curvature as the detections one by
-// one, at a cost independent of the number of frames.
-MarkerObservation MeanObservation(const std::vector<MarkerObservation>& obs, const std::vector<int>& detections) {
-  MarkerObservation m = obs[detections.front()];
-  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-  double w_sum = 0;
-  for (int i : detections) {
-    const double w = 1.0 / (obs[i].sigma_px * obs[i].sigma_px);
-    sum += w * obs[i].uv_px;
-    w_sum += w;
-  }
-  m.uv_px = sum / w_sum;
-  m.sigma_px = 1.0 / std::sqrt(w_sum);
-  return m;
-}
-
-// Huber on a collapsed observation of n detections that equals Huber(δ) on each of n identical residuals:
-// ρ_{δ√n}(z²) with z the mean's whitened residual is n·ρ_δ(z²/n).
-ceres::LossFunction* CollapsedHuber(double delta, std::size_t n) {
-  return new ceres::HuberLoss(delta * std::sqrt(static_cast<double>(n)));
 }
 
 // One usable observation (a finite centroid of a colour on the rig).
@@ -148,96 +114,6 @@ ceres::Solver::Options SmallSolverOptions() {
   s.gradient_tolerance = 1e-12;
   s.parameter_tolerance = 1e-9;
   return s;
-}
-
-// One (camera, marker)'s linearisation at the window's rig pose, for σ = 1, shared by its detections.
-struct MarkerLinearisation {
-  Linearised unit;  // the projection (pixels) in place of the residual; Jacobians for σ = 1
-  double weight = 0;  // Σ 1/σᵢ² of the detections used
-  bool ok = false;
-};
-
-// The rig pose on a subset of observations (the motion check's window halves) by one Gauss–Newton step from the
-// window's optimum T, at which `at_T` holds every (camera, marker)'s linearisation (the subset's optimum is within
-// its noise of T, where the problem is linear to ≪ 1 %). Per (camera, marker) of the subset: W = Σ 1/σᵢ² and
-// Σ uᵢ/σᵢ² of its detections; with the σ = 1 Jacobian J₁ of the one projection π, Σᵢ JᵢᵀJᵢ = W·J₁ᵀJ₁ and
-// Σᵢ Jᵢᵀrᵢ = J₁ᵀ(W·π − Σ uᵢ/σᵢ²). Returns false when the subset does not constrain the pose; *cov is the
-// measurement-only covariance.
-bool RefineOnSubset(const std::map<std::pair<int, int>, MarkerLinearisation>& at_T,
-                    const std::vector<MarkerObservation>& obs, const std::vector<AssignedObservation>& subset,
-                    Rigid3d* T, Mat6* cov) {
-  struct Sums {
-    double w = 0;
-    Eigen::Vector2d wu = Eigen::Vector2d::Zero();
-  };
-  std::map<std::pair<int, int>, Sums> sums;
-  for (const AssignedObservation& a : subset) {
-    const MarkerObservation& o = obs[a.observation];
-    Sums& g = sums[{o.camera, a.marker}];
-    const double w = 1.0 / (o.sigma_px * o.sigma_px);
-    g.w += w;
-    g.wu += w * o.uv_px;
-  }
-  Mat6 H = Mat6::Zero();
-  Vec6 g = Vec6::Zero();
-  for (const auto& [key, s] : sums) {
-    const auto it = at_T.find(key);
-    if (it == at_T.end() || !it->second.ok) continue;
-    const Linearised& l = it->second.unit;
-    H += s.w * l.J_rig.transpose() * l.J_rig;
-    g += l.J_rig.transpose() * (s.w * l.r - s.wu);
-  }
-  Eigen::SelfAdjointEigenSolver<Mat6> es(H);
-  if (!(es.eigenvalues()(0) > 1e-12 * std::max(1.0, es.eigenvalues()(5)))) return false;
-  const Vec6 step = -H.ldlt().solve(g);
-  if (!step.allFinite()) return false;
-  *T = PlusPose(*T, step);
-  *cov = H.inverse();
-  return cov->allFinite();
-}
-
-// Gauss–Newton on the whitened reprojection errors of a world point (witnesses fixed), from the linear
-// triangulation X: a few iterations reach the optimum (the problem is nearly linear at these distances); a step
-// that does not lower the cost is halved, and X is left as it was when no step helps.
-void RefinePoint(const std::vector<std::pair<int, MarkerObservation>>& observations,
-                 const std::vector<WitnessCamera>& cams, const std::vector<calib::PoseBlock>& poses,
-                 Eigen::Vector3d* X) {
-  auto cost = [&](const Eigen::Vector3d& p, Eigen::Matrix3d* H, Eigen::Vector3d* g) {
-    double c = 0;
-    if (H) H->setZero();
-    if (g) g->setZero();
-    for (const auto& [cam, o] : observations) {
-      Eigen::Vector2d r;
-      Eigen::Matrix<double, 2, 3> J;
-      if (!LinearisePoint(o, cams[cam], poses[cam], p, &r, &J)) return std::numeric_limits<double>::infinity();
-      c += r.squaredNorm();
-      if (H) *H += J.transpose() * J;
-      if (g) *g += J.transpose() * r;
-    }
-    return c;
-  };
-  Eigen::Matrix3d H, H_trial;
-  Eigen::Vector3d g, g_trial;
-  double c = cost(*X, &H, &g);
-  for (int iter = 0; iter < 10 && std::isfinite(c); ++iter) {
-    Eigen::Vector3d step = -H.ldlt().solve(g);
-    if (!step.allFinite()) return;
-    bool accepted = false;
-    for (int halving = 0; halving < 4; ++halving) {
-      const double c_trial = cost(*X + step, &H_trial, &g_trial);  // the next iteration's normal equations
-      if (c_trial <= c) {
-        accepted = true;
-        c = c_trial;
-        break;
-      }
-      step *= 0.5;
-    }
-    if (!accepted) return;
-    *X += step;
-    H = H_trial;
-    g = g_trial;
-    if (step.norm() < 1e-7) return;  // at the optimum to 0.1 µm, ≪ the marker σ (≥ 50 µm)
-  }
 }
 
 // Everything of one estimate, plus the measurement-only covariance for motion tests.
