@@ -2,7 +2,6 @@
 #include "host/calib/bundle_adjustment.h"
 
 #include <ceres/ceres.h>
-#include <glog/logging.h>
 
 #include <algorithm>
 #include <array>
@@ -12,6 +11,7 @@
 #include <variant>
 
 #include "common/base/log.h"
+#include "host/calib/glog_quiet.h"
 #include "host/calib/pose_manifold.h"
 #include "host/calib/reprojection_cost.h"
 
@@ -56,18 +56,6 @@ ceres::CostFunction* MakeCost(const CalibrationModel& model, const Eigen::Vector
       },
       model);
 }
-
-// Raises glog's threshold to FATAL for its lifetime.
-class GlogQuiet {
- public:
-  GlogQuiet() : saved_(FLAGS_minloglevel) { FLAGS_minloglevel = google::GLOG_FATAL; }
-  ~GlogQuiet() { FLAGS_minloglevel = saved_; }
-  GlogQuiet(const GlogQuiet&) = delete;
-  GlogQuiet& operator=(const GlogQuiet&) = delete;
-
- private:
-  int saved_;
-};
 
 // The working copy of the estimate, in Ceres' parameter blocks.
 struct Blocks {

@@ -35,9 +35,9 @@ bool PairPoint(Context& c, const BlobRay& a, const BlobRay& b, Eigen::Vector3d* 
   const double dw_a = a.direction.dot(w), dw_b = b.direction.dot(w);
   const double s = (cos_ab * dw_b - dw_a) / sin2;  // along a
   const double t = (dw_b - cos_ab * dw_a) / sin2;  // along b
-  if (s < c.options.min_distance_m || t < c.options.min_distance_m) return false;
+  if (s < c.options.triangulation.min_distance_m || t < c.options.triangulation.min_distance_m) return false;
   *x = 0.5 * (a.origin + s * a.direction + b.origin + t * b.direction);
-  return WithinGateBound(a, *x, c.options.gate_sigma) && WithinGateBound(b, *x, c.options.gate_sigma);
+  return WithinGateBound(a, *x, c.options.triangulation.gate_sigma) && WithinGateBound(b, *x, c.options.triangulation.gate_sigma);
 }
 
 struct Hypothesis {
@@ -98,7 +98,7 @@ Hypothesis ScoreSeed(Context& c, int seed, const std::vector<Partner>& all) {
       Eigen::Vector2d res;
       if (!AngularResidual(r, cand.x, &res)) continue;
       const double bound =
-          c.options.gate_sigma * (r.sigma_fixed_rad + r.sigma_translation_m / (cand.x - r.origin).norm());
+          c.options.triangulation.gate_sigma * (r.sigma_fixed_rad + r.sigma_translation_m / (cand.x - r.origin).norm());
       const double q = res.squaredNorm() / (bound * bound);
       if (q > 1.0) continue;
       c.stamp[r.view] = c.stamp_id;
@@ -113,7 +113,7 @@ Hypothesis ScoreSeed(Context& c, int seed, const std::vector<Partner>& all) {
 // Per view, the free ray nearest to x in whitened distance, if within the gate.
 std::vector<int> Verify(Context& c, const Eigen::Vector3d& x) {
   ++c.stats.verifications;
-  const double gate2 = c.options.gate_sigma * c.options.gate_sigma;
+  const double gate2 = c.options.triangulation.gate_sigma * c.options.triangulation.gate_sigma;
   std::vector<int> members;
   for (std::size_t v = 0; v < c.rays_of_view.size(); ++v) {
     int best = -1;
@@ -142,14 +142,6 @@ std::vector<int> Consolidate(Context& c, Eigen::Vector3d x) {
     members = std::move(again);
   }
   return members;
-}
-
-TriangulationOptions TriangulationOptionsOf(const MatchingOptions& o) {
-  TriangulationOptions t;
-  t.gate_sigma = o.gate_sigma;
-  t.min_triangulation_angle_deg = o.min_triangulation_angle_deg;
-  t.min_distance_m = o.min_distance_m;
-  return t;
 }
 
 void AcceptLight(Context& c, const std::vector<int>& members, std::vector<std::vector<int>>* lights) {
@@ -207,8 +199,8 @@ void Exhaustive(Context& c, std::vector<std::vector<int>>* lights) {
 
 // Every blob again, one-to-one per view against the triangulated lights; lights left with too few probes dissolve.
 void Reassign(Context& c, std::vector<std::vector<int>>* lights) {
-  const TriangulationOptions topt = TriangulationOptionsOf(c.options);
-  const double gate2 = c.options.gate_sigma * c.options.gate_sigma;
+  const TriangulationOptions& topt = c.options.triangulation;
+  const double gate2 = c.options.triangulation.gate_sigma * c.options.triangulation.gate_sigma;
   std::vector<Eigen::Vector3d> points;
   std::vector<std::vector<int>> kept;
   for (const std::vector<int>& members : *lights) {
@@ -250,7 +242,7 @@ void Reassign(Context& c, std::vector<std::vector<int>>* lights) {
 // and to view conflicts. Two distinct sources fail it: their rays conflict in every view that sees both, or miss
 // the union's point.
 void MergeSplitLights(Context& c, std::vector<std::vector<int>>* lights) {
-  const TriangulationOptions topt = TriangulationOptionsOf(c.options);
+  const TriangulationOptions& topt = c.options.triangulation;
   std::vector<Eigen::Vector3d> points(lights->size());
   std::vector<char> alive(lights->size(), 1);
   for (std::size_t j = 0; j < lights->size(); ++j)
@@ -295,14 +287,11 @@ void MergeSplitLights(Context& c, std::vector<std::vector<int>>* lights) {
 }  // namespace
 
 bool MatchingOptions::Check(std::string* why) const {
+  if (!triangulation.Check(why)) return false;
   auto fail = [&](const char* what) {
     if (why) *why = what;
     return false;
   };
-  if (!(gate_sigma > 0) || !std::isfinite(gate_sigma)) return fail("gate_sigma must be > 0");
-  if (!(min_triangulation_angle_deg >= 0) || !(min_triangulation_angle_deg < 90))
-    return fail("min_triangulation_angle_deg must be in [0, 90)");
-  if (!(min_distance_m >= 0) || !std::isfinite(min_distance_m)) return fail("min_distance_m must be >= 0");
   if (min_probes < 2) return fail("min_probes must be >= 2");
   if (verify_rounds < 1) return fail("verify_rounds must be >= 1");
   return true;
@@ -314,7 +303,7 @@ Matching MatchBlobs(const std::vector<BlobRay>& rays, const std::vector<ProbeVie
   c.rays_of_view.resize(views.size());
   c.stamp.assign(views.size(), 0);
   for (std::size_t i = 0; i < rays.size(); ++i) c.rays_of_view[rays[i].view].push_back(static_cast<int>(i));
-  const double s = std::sin(options.min_triangulation_angle_deg * kDegToRad);
+  const double s = std::sin(options.triangulation.min_triangulation_angle_deg * kDegToRad);
   c.min_sin2 = s * s;
   Matching m;
   if (options.exhaustive) {

@@ -21,9 +21,10 @@
 namespace lightcap::lights {
 
 struct MatchingOptions {
-  double gate_sigma = 5.0;                   // whitened angular gate for every ray–point test
-  double min_triangulation_angle_deg = 1.0;  // a ray pair that meets at less makes no hypothesis
-  double min_distance_m = 0.1;               // hypotheses closer than this to a probe are refused
+  // The gate of every ray–point test, the smallest angle a ray pair must meet at to make a hypothesis, and the
+  // distance a hypothesis must keep from every probe: matching applies the triangulation's own rules, and
+  // triangulates its lights with them.
+  TriangulationOptions triangulation;
   int min_probes = 2;                        // probes a light needs to be kept
   int verify_rounds = 8;                     // verify → triangulate rounds per accepted hypothesis (until stable)
   // Exhaustive baseline (for the bench): every ray pair's point is verified in all probes (O(R³)); off = the

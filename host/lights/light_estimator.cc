@@ -1,13 +1,12 @@
 // Light estimation of a session: rays → matching → triangulation → direction and fall-off → photometric scale.
 #include "host/lights/light_estimator.h"
 
-#include <glog/logging.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 #include "common/base/error.h"
+#include "host/calib/glog_quiet.h"
 
 namespace lightcap::lights {
 namespace {
@@ -16,19 +15,6 @@ std::string LightId(std::size_t i) {
   const std::string n = std::to_string(i);
   return "L" + std::string(n.size() < 2 ? 2 - n.size() : 0, '0') + n;
 }
-
-// Raises glog's threshold to FATAL for its lifetime: Ceres logs a rank-deficient covariance or a failed
-// evaluation as an error, which the estimate reports itself (a light's problems).
-class GlogQuiet {
- public:
-  GlogQuiet() : saved_(FLAGS_minloglevel) { FLAGS_minloglevel = google::GLOG_FATAL; }
-  ~GlogQuiet() { FLAGS_minloglevel = saved_; }
-  GlogQuiet(const GlogQuiet&) = delete;
-  GlogQuiet& operator=(const GlogQuiet&) = delete;
-
- private:
-  int saved_;
-};
 
 void ApplyPhotometric(const EstimateOptions& options, LightEstimates* e) {
   if (!options.photometric) return;
@@ -91,7 +77,7 @@ LightEstimates EstimateLights(const CameraIntrinsics& probe_camera, const std::v
                               const EstimateOptions& options) {
   std::string why;
   if (!options.Check(&why)) throw InputError("estimate options: " + why);
-  const GlogQuiet quiet;
+  const calib::GlogQuiet quiet;
   LightEstimates e;
   e.radiometric_alpha = radiometric_alpha;
   if (!radiometric_alpha)
@@ -105,15 +91,13 @@ LightEstimates EstimateLights(const CameraIntrinsics& probe_camera, const std::v
   e.num_blobs = static_cast<int>(rays.size());
 
   MatchingOptions mopt;
-  mopt.gate_sigma = options.gate_sigma;
-  mopt.min_triangulation_angle_deg = options.min_triangulation_angle_deg;
+  mopt.triangulation.gate_sigma = options.gate_sigma;
+  mopt.triangulation.min_triangulation_angle_deg = options.min_triangulation_angle_deg;
   mopt.exhaustive = options.exhaustive_matching;
   const Matching matching = MatchBlobs(rays, views, mopt);
   e.matching = matching.stats;
 
-  TriangulationOptions topt;
-  topt.gate_sigma = options.gate_sigma;
-  topt.min_triangulation_angle_deg = options.min_triangulation_angle_deg;
+  const TriangulationOptions& topt = mopt.triangulation;
   FalloffOptions fopt;
   fopt.brightness_sigma_rel = options.brightness_sigma_rel;
   fopt.min_samples = options.min_falloff_samples;
