@@ -1,9 +1,15 @@
 // lightcap blobs: the light blobs of every probe image of a session (docs/lights.md "Blob detection").
+#include <algorithm>
+#include <atomic>
 #include <cstdio>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "common/base/error.h"
 #include "common/session/probe_files.h"
@@ -22,6 +28,7 @@ struct BlobsArgs {
   double threshold_rel = lights::BlobDetectorOptions{}.threshold_rel;
   double min_area_px = lights::BlobDetectorOptions{}.min_area_px;
   double field_of_view_deg = 190.0;
+  int jobs = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
 };
 
 // The linear HDR image of a capture as CV_32FC3 (B G R); one-line InputError when it cannot be read.
@@ -65,20 +72,48 @@ int Run(const BlobsArgs& args) {
   std::string why;
   if (!options.Check(&why)) throw InputError("blobs: " + why);
 
+  // Probes are independent: `jobs` workers take the next capture (reading an image is single-threaded and the
+  // page faults of its fresh buffers cost as much as the detection); results go to their capture's slot, so the
+  // file is the same for any number of workers, and the error of the first failing capture (in file order) wins.
+  const std::size_t n = captures.captures.size();
+  std::vector<lights::BlobDetection> detections(n);
+  std::vector<std::exception_ptr> errors(n);
+  std::atomic<std::size_t> next{0};
+  std::mutex progress_mutex;
+  ProgressLine progress;
+  int done = 0;
+  const auto work = [&] {
+    for (std::size_t i = next++; i < n; i = next++) {
+      const session::ProbeCapture& c = captures.captures[i];
+      const std::filesystem::path path = paths.Resolve(c.hdr_file);
+      try {
+        detections[i] = lights::DetectBlobs(ReadProbeImage(path), probe.intrinsics, options, {}, path.string());
+      } catch (...) {
+        errors[i] = std::current_exception();
+        next = n;  // stop taking new captures
+      }
+      const std::lock_guard<std::mutex> lock(progress_mutex);
+      progress.Update("probe blobs", ++done, static_cast<int>(n),
+                      std::to_string(detections[i].blobs.size()) + " blobs in probe " + std::to_string(c.probe_index));
+    }
+  };
+  const int jobs = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(args.jobs), n));
+  std::vector<std::thread> workers;
+  for (int k = 1; k < jobs; ++k) workers.emplace_back(work);
+  work();
+  for (std::thread& t : workers) t.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+
   session::ProbeBlobs blobs;
   blobs.camera_id = probe.id;
-  ProgressLine progress;
   int total = 0, rejected = 0, hot = 0;
-  for (const session::ProbeCapture& c : captures.captures) {
-    const std::filesystem::path path = paths.Resolve(c.hdr_file);
-    const lights::BlobDetection d =
-        lights::DetectBlobs(ReadProbeImage(path), probe.intrinsics, options, {}, path.string());
-    blobs.probes.push_back({c.probe_index, d.blobs});
+  for (std::size_t i = 0; i < n; ++i) {
+    const lights::BlobDetection& d = detections[i];
+    blobs.probes.push_back({captures.captures[i].probe_index, d.blobs});
     total += static_cast<int>(d.blobs.size());
     rejected += d.rejected_border + d.rejected_small + d.rejected_dim + d.rejected_dark;
     hot += d.hot_pixels;
-    progress.Update("probe blobs", static_cast<int>(blobs.probes.size()), static_cast<int>(captures.captures.size()),
-                    std::to_string(d.blobs.size()) + " blobs in probe " + std::to_string(c.probe_index));
   }
   const std::filesystem::path out = args.out.empty() ? paths.OutBlobsYaml() : std::filesystem::path(args.out);
   session::WriteProbeBlobs(blobs, out);
@@ -102,6 +137,10 @@ void RegisterBlobsCommand(CLI::App& app, CommandAction* action) {
   cmd->add_option("--field-of-view", args->field_of_view_deg,
                   "the probe lens's image circle, full angle in degrees (default 190)")
       ->check(CLI::Range(1.0, 360.0));
+  cmd->add_option("--jobs", args->jobs,
+                  "probe images processed at once (default: the machine's cores, at most 4; each full-resolution "
+                  "24 MP image takes ~1 GB while it is processed)")
+      ->check(CLI::Range(1, 64));
   cmd->callback([action, args] { *action = [args] { return Run(*args); }; });
 }
 

@@ -1,8 +1,10 @@
 // Light blobs in a linear HDR fisheye probe image (docs/lights.md "Blob detection").
 #include "host/lights/blob_detector.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <opencv2/imgproc.hpp>
 #include <variant>
 
@@ -37,6 +39,48 @@ cv::Mat CircleMask(const CameraIntrinsics& camera, double max_field_angle_rad, i
     }
   }
   return mask;
+}
+
+// The flux-weighted mean direction of a blob (DESIGN §2.4: the ray to the light's centre) as a pixel. A pixel's
+// value is radiance, its flux ∝ value × its solid angle Ω, so the mean of the pixels' bearings weighted by
+// w·Ω is the axis of a uniformly bright disc in angle (the sphere of a lamp) exactly, where the pixel-space
+// centroid is off by the fisheye's distortion across the disc (up to 0.13 px on the default studio's lamps).
+// Ω of a pixel is |(c11 − c00) × (c10 − c01)| / 2 of its corners' unit bearings, its bearing the normalised sum
+// of the four. nullopt when some corner does not unproject (not inside the image circle: never for a kept blob).
+std::optional<Eigen::Vector2d> RayCentroid(const CameraIntrinsics& camera, const cv::Rect& roi, const cv::Mat& grown,
+                                           const cv::Mat& weights) {
+  const int w = roi.width + 1;
+  std::vector<Eigen::Vector3d> corners(static_cast<std::size_t>(w) * (roi.height + 1));
+  std::vector<uint8_t> needed(corners.size(), 0);
+  for (int v = 0; v < roi.height; ++v) {
+    const uint8_t* g = grown.ptr<uint8_t>(v);
+    for (int u = 0; u < roi.width; ++u)
+      if (g[u] != 0)
+        for (const int k : {v * w + u, v * w + u + 1, (v + 1) * w + u, (v + 1) * w + u + 1}) needed[k] = 1;
+  }
+  for (int v = 0; v <= roi.height; ++v)
+    for (int u = 0; u < w; ++u) {
+      const std::size_t k = static_cast<std::size_t>(v) * w + u;
+      if (needed[k] == 0) continue;
+      const Eigen::Vector2d corner(roi.x + u - 0.5, roi.y + v - 0.5);
+      if (!Unproject(camera, corner, &corners[k]).ok()) return std::nullopt;
+    }
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int v = 0; v < roi.height; ++v) {
+    const uint8_t* g = grown.ptr<uint8_t>(v);
+    const double* wt = weights.ptr<double>(v);
+    for (int u = 0; u < roi.width; ++u) {
+      if (g[u] == 0) continue;
+      const Eigen::Vector3d& c00 = corners[v * w + u];
+      const Eigen::Vector3d& c10 = corners[v * w + u + 1];
+      const Eigen::Vector3d& c01 = corners[(v + 1) * w + u];
+      const Eigen::Vector3d& c11 = corners[(v + 1) * w + u + 1];
+      const double solid_angle = 0.5 * (c11 - c00).cross(c10 - c01).norm();
+      sum += wt[u] * solid_angle * (c00 + c10 + c01 + c11).normalized();
+    }
+  }
+  if (!(sum.norm() > 0)) return std::nullopt;
+  return Project(camera, sum.normalized());
 }
 
 double Median(std::vector<float>* values) {
@@ -202,6 +246,7 @@ BlobDetection DetectBlobs(const cv::Mat& hdr, const CameraIntrinsics& fisheye, c
     }
     const double b = std::max(0.0, Median(&ring_values));
     double sum = 0.0, sum_x = 0.0, sum_y = 0.0;
+    cv::Mat weights(roi.height, roi.width, CV_64FC1, cv::Scalar(0));
     bool saturated = false;
     for (int v = 0; v < roi.height; ++v) {
       const float* y = roi_lum.ptr<float>(v);
@@ -211,6 +256,7 @@ BlobDetection DetectBlobs(const cv::Mat& hdr, const CameraIntrinsics& fisheye, c
       for (int u = 0; u < roi.width; ++u) {
         if (g[u] == 0) continue;
         const double w = y[u] - b;
+        weights.at<double>(v, u) = w;
         sum += w;
         sum_x += w * (roi.x + u);
         sum_y += w * (roi.y + v);
@@ -223,7 +269,8 @@ BlobDetection DetectBlobs(const cv::Mat& hdr, const CameraIntrinsics& fisheye, c
       continue;
     }
     session::ProbeBlob blob;
-    blob.centroid_px = Eigen::Vector2d(sum_x / sum, sum_y / sum);
+    // The ray centroid; the pixel-space one only if a corner fell outside the model (cannot for a kept blob).
+    blob.centroid_px = RayCentroid(fisheye, roi, grown, weights).value_or(Eigen::Vector2d(sum_x / sum, sum_y / sum));
     blob.brightness_sum = sum / (1.0 - b / peak);
     blob.area_px = area;
     blob.saturated = saturated;

@@ -17,8 +17,11 @@
 //      background_ring_px wide around the grown region. Over the grown pixels p:
 //        brightness_sum B = Σ (Y_p − b) / (1 − b/Y_max)   (Y_max the component's largest value: the lamp
 //                                                        occludes the background behind it, see the .md)
-//        centroid = Σ (Y_p − b)·(x_p, y_p) / Σ (Y_p − b)  (OpenCV pixel convention: (0, 0) = centre of the
-//                                                        top-left pixel)
+//        centroid = the pixel of the ray Σ (Y_p − b)·Ω_p·d_p   (d_p the pixel's unit bearing, Ω_p its solid
+//                   angle: the flux-weighted mean direction, exactly the axis of a uniformly bright disc in
+//                   angle such as a spherical lamp, where the pixel-space centroid Σ (Y_p − b)·(x_p, y_p) / Σ (Y_p − b)
+//                   is biased by the fisheye's distortion across the disc; OpenCV pixel convention: (0, 0) = centre
+//                   of the top-left pixel)
 //        area_px = the number of pixels of the component at the threshold.
 //   6. Rejected (counted): components whose grown region comes within border_margin_px of the image circle or
 //      of the image rectangle (cut by the border: B and centroid biased), fewer than min_area_px pixels,

@@ -75,8 +75,8 @@ cv::Mat Render(const CameraIntrinsics& cam, const std::vector<sim::LampEmitter>&
 }
 
 // A lamp 5 stops (32×) above a dim background is found next to one 12 stops above it, with B within 0.1 % and
-// the centroid within 0.01 px of what was rendered. The renderer makes each blob sum to B exactly over its
-// footprint (float rounding ~1e-7) and reports the footprint's coverage-weighted centroid; what is left is the
+// the centroid within 0.01 px of the projected lamp centre. The renderer makes each blob sum to B exactly over its
+// footprint (float rounding ~1e-7), its silhouette supersampled 8×8 (centroid ≲ 0.01 px); what is left is the
 // background under the skirt (subtracted with the ring's median; the ±20 % background gradient leaves ~0.2·b per
 // skirt pixel, ~1e-4 of B here).
 TEST(BlobDetector, DimLampNextToABrightOneIsFoundWithExactBrightnessAndCentroid) {
@@ -97,12 +97,15 @@ TEST(BlobDetector, DimLampNextToABrightOneIsFoundWithExactBrightnessAndCentroid)
   const BlobDetection d = DetectBlobs(hdr, cam, Options(), {}, "two-lamps");
   ASSERT_EQ(d.blobs.size(), 2u) << "threshold " << d.threshold << " background " << d.background;
   EXPECT_NEAR(d.background, b, 0.3 * b);
-  for (const sim::ProbeLampStats& s : stats) {
+  for (std::size_t k = 0; k < stats.size(); ++k) {
+    const sim::ProbeLampStats& s = stats[k];
     const auto it = std::min_element(d.blobs.begin(), d.blobs.end(), [&](const auto& x, const auto& y) {
       return (x.centroid_px - s.centroid_px).norm() < (y.centroid_px - s.centroid_px).norm();
     });
     const double brightness = s.pixel_radiance * s.coverage_px;
-    EXPECT_LT((it->centroid_px - s.centroid_px).norm(), 0.01) << s.centroid_px.transpose();
+    // The camera is at the origin with the world's axes: the lamp's centre projects to its world position.
+    const Eigen::Vector2d centre = *Project(cam, lamps[k].center_world);
+    EXPECT_LT((it->centroid_px - centre).norm(), 0.01) << s.centroid_px.transpose();
     EXPECT_NEAR(it->brightness_sum, brightness, 1e-3 * brightness) << s.centroid_px.transpose();
     EXPECT_FALSE(it->saturated);
   }
@@ -263,12 +266,14 @@ cv::Mat ReadHdr(const std::filesystem::path& path) {
 
 // Every lamp the truth says a probe sees has exactly one blob, and there is no other; B is within 1 % of the
 // features level's B (sim::ObserveLamp: the value blobs.yaml holds at features level with noise off) and the
-// centroid within 0.02 px of the sphere's image centroid (SphereImageCentroid), so within that plus its bias of the
-// projected lamp centre (the features level's centroid). The bounds: the renderer makes each blob sum to B over its
+// centroid (the ray centroid) within 0.02 px of the projected lamp centre (the features level's centroid), where
+// the sphere's pixel-space image centroid (SphereImageCentroid) is up to 0.06 px off it at this resolution. The
+// bounds: the renderer makes each blob sum to B over its
 // footprint exactly, so what remains is the .hdr file's RGBE rounding (dithered, unbiased, ≤ 0.39 % per pixel:
 // ~0.01 % on a sum of hundreds of pixels), the background left under the skirt (b/k ≈ 1/500 of the pixel value,
 // corrected by the ring's median and the occlusion term), and for the centroid the edge pixels' coverage
-// quantised to 1/64 by the renderer's 8×8 supersampling (random-like along an outline of ~100 px: ≲ 0.01 px).
+// quantised to 1/64 by the renderer's 8×8 supersampling (random-like along an outline of ~100 px: ≲ 0.01 px) and
+// the planar approximation of each pixel's solid angle (relative error ~(pixel angle)² ≈ 1e-6).
 // Lamps whose disc comes within the detector's reach of the image circle are rejected (border), not compared.
 TEST(BlobDetectorSimulated, DefaultStudioImagesLevelMatchesTheTruth) {
   const sim::Scenario scenario = ImagesScenario(6, 2);
@@ -322,12 +327,11 @@ TEST(BlobDetectorSimulated, DefaultStudioImagesLevelMatchesTheTruth) {
       worst_bias = std::max(worst_bias, bias);
       worst_footprint = std::max(worst_footprint, (blob.centroid_px - footprint).norm());
       worst_centroid = std::max(worst_centroid, (blob.centroid_px - obs->centre_px).norm());
-      EXPECT_LT((blob.centroid_px - footprint).norm(), 0.02) << id << " probe " << probe.index;
       worst_b = std::max(worst_b, std::abs(blob.brightness_sum / obs->brightness - 1));
       for (const session::ProbeBlob& b0 : d0.blobs)
         if ((b0.centroid_px - obs->centre_px).norm() < radius + 1)
           worst_b_no_growth = std::max(worst_b_no_growth, std::abs(b0.brightness_sum / obs->brightness - 1));
-      EXPECT_LT((blob.centroid_px - obs->centre_px).norm(), bias + 0.02) << id << " probe " << probe.index;
+      EXPECT_LT((blob.centroid_px - obs->centre_px).norm(), 0.02) << id << " probe " << probe.index;
       EXPECT_NEAR(blob.brightness_sum, obs->brightness, 0.01 * obs->brightness) << id << " probe " << probe.index;
       EXPECT_FALSE(blob.saturated);
     }

@@ -14,6 +14,7 @@
 #include <cmath>
 
 #include "common/session/truth.h"
+#include "tests/host/lights/lights_session.h"
 #include "tests/testing/test_support.h"
 
 namespace lightcap {
@@ -83,41 +84,10 @@ TEST(LightsCli, WholePipelineOnTheDefaultStudio) {
   const RunResult r = RunCli("compare " + dir.string());
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   std::printf("%s", r.out.c_str());
-  const session::Truth truth = session::ReadTruth(dir / "truth" / "truth.yaml");
   std::ifstream in(dir / "out" / "lights.json");
-  const nlohmann::json j = nlohmann::json::parse(in);
-  ASSERT_EQ(j["lights"].size(), truth.lamps.size());
-  EXPECT_EQ(j["poses"], "out/probe_poses.yaml");
-  for (const session::TruthLamp& lamp : truth.lamps) {
-    const nlohmann::json* best = nullptr;
-    double best_d = 1e9;
-    for (const nlohmann::json& l : j["lights"]) {
-      const Eigen::Vector3d p(l["position_m"][0].get<double>(), l["position_m"][1].get<double>(),
-                              l["position_m"][2].get<double>());
-      if ((p - lamp.position_m).norm() < best_d) {
-        best_d = (p - lamp.position_m).norm();
-        best = &l;
-      }
-    }
-    ASSERT_NE(best, nullptr);
-    const nlohmann::json& l = *best;
-    ASSERT_EQ(l["status"], "ok") << lamp.id;
-    const Eigen::Vector3d d(l["direction"][0].get<double>(), l["direction"][1].get<double>(),
-                            l["direction"][2].get<double>());
-    const double dir_err_deg = std::atan2(d.cross(lamp.direction).norm(), d.dot(lamp.direction)) * 180 / M_PI;
-    const double beam_err_deg = l["beam_angle_deg"].get<double>() - lamp.BeamAngleRad() * 180 / M_PI;
-    const double k2_err = l["k2"].get<double>() - lamp.k2;
-    const Eigen::Vector3d sigma(l["position_sigma_m"][0].get<double>(), l["position_sigma_m"][1].get<double>(),
-                                l["position_sigma_m"][2].get<double>());
-    EXPECT_LT(best_d, 0.01) << lamp.id;
-    EXPECT_LT(best_d, 4 * sigma.norm()) << lamp.id;
-    EXPECT_LT(dir_err_deg, 0.5) << lamp.id;
-    EXPECT_LT(dir_err_deg, 4 * l["direction_sigma_deg"].get<double>()) << lamp.id;
-    EXPECT_LT(std::abs(beam_err_deg), 0.5) << lamp.id;
-    EXPECT_LT(std::abs(beam_err_deg), 4 * l["beam_angle_sigma_deg"].get<double>()) << lamp.id;
-    EXPECT_LT(std::abs(k2_err / lamp.k2), 0.02) << lamp.id;
-    EXPECT_LT(std::abs(k2_err), 4 * l["k2_sigma"].get<double>()) << lamp.id;
-  }
+  EXPECT_EQ(nlohmann::json::parse(in)["poses"], "out/probe_poses.yaml");
+  lights::testing::ExpectLightsMatchTruth(dir / "out" / "lights.json",
+                                          session::ReadTruth(dir / "truth" / "truth.yaml"));
   std::filesystem::remove_all(dir.parent_path());
 }
 

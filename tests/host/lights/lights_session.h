@@ -49,6 +49,11 @@ struct ScopedLightsSession {
 // out/probe_poses.yaml and reads it back with ReadProbePosesFile. *failed receives the failed probes' count.
 ProbeViewList RegisteredViews(const LightsSession& s, int* failed);
 
+// lights.json (`lights_json`) against the truth, as the acceptance says: one light per lamp, each `ok`,
+// within the bars (position 1 cm, direction 0.5°, beam angle 0.5°, relative k2 2 %) and within 4σ of the σs the
+// file states (what the noise allows). Each lamp's errors are printed. GoogleTest failures, not exceptions.
+void ExpectLightsMatchTruth(const std::filesystem::path& lights_json, const session::Truth& truth);
+
 // The truth lamp of every blob of a probe (blob_lamps), or "" when the truth has no list.
 const std::string& BlobLamp(const session::Truth& truth, int probe_index, int blob_index);
 
