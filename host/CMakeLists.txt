@@ -13,8 +13,11 @@ set(lights_sources lights/probe_rays.cc lights/probe_views.cc lights/light_trian
                    lights/falloff_fit.cc lights/light_estimator.cc lights/lights_file.cc lights/light_compare.cc
                    lights/synthetic_lights.cc lights/radiometric.cc)
 list(APPEND lights_sources lights/blob_detector.cc)
+lightcap_find(TinyGLTF DEBIAN libtinygltf-dev)
+set(export_sources export/spot_cone.cc export/export_scene.cc export/gltf_writer.cc export/usd_writer.cc
+                   export/ies_writer.cc export/json_writer.cc)
 lightcap_add_library(host
-  SOURCES ${calib_sources} ${register_sources} ${report_sources} ${lights_sources}
+  SOURCES ${calib_sources} ${register_sources} ${report_sources} ${lights_sources} ${export_sources}
   PUBLIC_DEPS lightcap::common Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 lightcap_add_executable(lightcap
@@ -24,4 +27,4 @@ lightcap_add_executable(lightcap
 target_sources(lightcap PRIVATE cli/handeye_command.cc)
 target_sources(lightcap PRIVATE cli/estimate_command.cc cli/compare_command.cc cli/lights_inputs.cc
                                 cli/radiometric_command.cc)
-target_sources(lightcap PRIVATE cli/blobs_command.cc)
+target_sources(lightcap PRIVATE cli/blobs_command.cc cli/export_command.cc)

@@ -30,6 +30,8 @@ echo "== lights: blobs matched across the registered probes, triangulated, direc
 $lightcap estimate "$out/session"
 echo "== the lights against the simulator's truth (the paper's table)"
 $lightcap compare "$out/session"
+echo "== exports: glTF (KHR_lights_punctual), USD, IES, JSON for artists' tools"
+$lightcap export "$out/session"
 echo "== edge unit: libcamera"
 build/bin/lightcap-edge --list-cameras 2>/dev/null
-echo "== outputs: $out/session; calibration, hand-eye, probe poses and lights.json in $out/session/out/ (truth in $out/session/truth/truth.yaml)"
+echo "== outputs: $out/session; calibration, hand-eye, probe poses, lights.json and the exports (lights.gltf, lights.usda, ies/) in $out/session/out/ (truth in $out/session/truth/truth.yaml)"

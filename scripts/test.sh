@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The README's test command: installs what is missing, builds the native tree and runs every test with ctest.
+# The export tests also need Node tools (scripts/npm-tools.sh, from the npm registry).
 # LIGHTCAP_DATA_DIR points at the shared real data (default ../shared/data); tests that need it skip visibly.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
+scripts/npm-tools.sh build/npm-tools  # the export tests' glTF validator and three.js
 ctest --preset native "$@"

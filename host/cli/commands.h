@@ -23,5 +23,6 @@ void RegisterEstimateCommand(CLI::App& app, CommandAction* action);
 void RegisterCompareCommand(CLI::App& app, CommandAction* action);
 void RegisterRadiometricCommand(CLI::App& app, CommandAction* action);
 void RegisterBlobsCommand(CLI::App& app, CommandAction* action);
+void RegisterExportCommand(CLI::App& app, CommandAction* action);
 
 }  // namespace lightcap::cli

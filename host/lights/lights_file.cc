@@ -183,8 +183,13 @@ std::vector<LightRecord> ReadLightsFile(const std::filesystem::path& path) {
     r.position_sigma_m = ReadVec(l, "position_sigma_m", path, where);
     r.direction = ReadVec(l, "direction", path, where);
     r.direction_sigma_deg = ReadNum(l, "direction_sigma_deg", path, where);
+    r.k1 = ReadNum(l, "k1", path, where);
+    r.k1_sigma = ReadNum(l, "k1_sigma", path, where);
     r.k2 = ReadNum(l, "k2", path, where);
     r.k2_sigma = ReadNum(l, "k2_sigma", path, where);
+    r.cutoff_half_angle_deg = ReadNum(l, "cutoff_half_angle_deg", path, where);
+    r.intensity_cd = ReadNum(l, "intensity_cd", path, where);
+    r.intensity_sigma_cd = ReadNum(l, "intensity_sigma_cd", path, where);
     r.beam_angle_deg = ReadNum(l, "beam_angle_deg", path, where);
     r.beam_angle_sigma_deg = ReadNum(l, "beam_angle_sigma_deg", path, where);
     r.num_probes = static_cast<int>(ReadNum(l, "num_probes", path, where).value_or(0));

@@ -32,12 +32,13 @@ std::string LightsJson(const LightEstimates& estimates, const LightsFileMeta& me
 // LightsJson, then replaces `path` atomically; InputError when it cannot be written.
 void WriteLightsFile(const LightEstimates& estimates, const LightsFileMeta& meta, const std::filesystem::path& path);
 
-// What `lightcap compare` reads back of a light.
+// What `lightcap compare` and `lightcap export` read back of a light.
 struct LightRecord {
   std::string id;
   std::string status;
   std::optional<Eigen::Vector3d> position_m, position_sigma_m, direction;
-  std::optional<double> direction_sigma_deg, k2, k2_sigma, beam_angle_deg, beam_angle_sigma_deg;
+  std::optional<double> direction_sigma_deg, k1, k1_sigma, k2, k2_sigma, cutoff_half_angle_deg, beam_angle_deg,
+      beam_angle_sigma_deg, intensity_cd, intensity_sigma_cd;
   int num_probes = 0;
 };
 

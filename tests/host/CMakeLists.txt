@@ -1,5 +1,5 @@
 # Tests of host/, one binary per concept folder.
-foreach(area calib register cli)
+foreach(area calib register cli export)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt")
     add_subdirectory(${area})
   endif()
