@@ -30,7 +30,11 @@ endmacro()
 lightcap_find(Eigen3 DEBIAN libeigen3-dev 3.3 NO_MODULE)
 lightcap_find(Protobuf DEBIAN "libprotobuf-dev protobuf-compiler")
 lightcap_find(yaml-cpp DEBIAN libyaml-cpp-dev)
-lightcap_find(OpenCV DEBIAN libopencv-dev COMPONENTS core imgproc imgcodecs features2d calib3d)
+set(_lightcap_opencv_components core imgproc imgcodecs features2d calib3d)
+if(LIGHTCAP_BUILD_EDGE)
+  list(APPEND _lightcap_opencv_components videoio)  # the edge's V4L2 and video-file sources
+endif()
+lightcap_find(OpenCV DEBIAN libopencv-dev COMPONENTS ${_lightcap_opencv_components})
 
 if(LIGHTCAP_BUILD_EDGE OR LIGHTCAP_BUILD_HOST)
   lightcap_find(cppzmq DEBIAN "cppzmq-dev libzmq3-dev")

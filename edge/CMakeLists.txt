@@ -1,7 +1,21 @@
 # lightcap::edge and lightcap-edge: frame sources, detectors, publisher for one witness camera unit.
-# Only common/ and proto/ code: an edge build never needs Ceres or libgphoto2.
+# Only common/ and proto/ code: an edge build never needs Ceres or libgphoto2. The synthetic source renders sim/
+# scenarios, so it is built only with LIGHTCAP_BUILD_SIM (native builds; never in the edge-only/aarch64 build).
+set(edge_source_sources source/frame.cc source/frame_source.cc source/libcamera_source.cc source/v4l2_source.cc
+    source/replay_source.cc source/pattern_source.cc)
 lightcap_add_library(edge
-  SOURCES source/libcamera_source.cc
-  PUBLIC_DEPS lightcap::common cppzmq
-  PRIVATE_DEPS PkgConfig::LIBCAMERA)
+  SOURCES ${edge_source_sources} config/edge_config.cc net/publisher.cc daemon/unit.cc daemon/processor_factory.cc
+          daemon/detector_processor.cc
+  PUBLIC_DEPS lightcap::common cppzmq opencv_imgproc
+  PRIVATE_DEPS PkgConfig::LIBCAMERA yaml-cpp opencv_imgcodecs opencv_videoio)
+if(LIGHTCAP_BUILD_SIM)
+  target_sources(lightcap_edge PRIVATE source/synthetic_source.cc)
+  target_compile_definitions(lightcap_edge PRIVATE LIGHTCAP_EDGE_SYNTHETIC=1)
+  target_link_libraries(lightcap_edge PRIVATE lightcap::sim)
+endif()
+# detect/: the marker detector (the hot path, docs/edge.md "Marker detector") and the pattern detector's wrapper.
+target_sources(lightcap_edge PRIVATE detect/frame_view.cc detect/chroma_table.cc detect/marker_detector.cc
+                                     detect/edge_pattern_detector.cc)
 lightcap_add_executable(lightcap-edge SOURCES daemon/main.cc DEPS lightcap::edge)
+# install rules and `cpack -G DEB` → lightcap-edge_<version>_<arch>.deb (binary, systemd unit, example config).
+include(packaging/packaging.cmake)

@@ -64,6 +64,20 @@ DecodeStatus ValidateFeatures(const v1::FeatureFrame& f, std::string* why) {
   return DecodeStatus::kOk;
 }
 
+// Abandoned sequence ranges: each first <= last, ascending and disjoint, below the message's own sequence.
+DecodeStatus ValidateRanges(const google::protobuf::RepeatedPtrField<v1::SequenceRange>& ranges, uint64_t sequence,
+                            const char* what, std::string* why) {
+  uint64_t previous_last = 0;
+  for (const v1::SequenceRange& r : ranges) {
+    if (r.first() == 0 || r.first() > r.last() || r.last() >= sequence || r.first() <= previous_last) {
+      return Invalid(why, std::string(what) + ": abandoned ranges must be ascending, disjoint, 1 <= first <= last "
+                                              "< the message's sequence");
+    }
+    previous_last = r.last();
+  }
+  return DecodeStatus::kOk;
+}
+
 DecodeStatus ValidateHeartbeat(const v1::Heartbeat& h, std::string* why) {
   const v1::UnitStats& s = h.stats();
   if (!Finite(s.fps()) || !Finite(s.detect_time_ms_mean()) || !Finite(s.detect_time_ms_max()) ||
@@ -127,12 +141,21 @@ DecodeStatus ValidateEnvelope(const v1::Envelope& envelope, std::string* why) {
   switch (envelope.payload_case()) {
     case v1::Envelope::PAYLOAD_NOT_SET: return fail(DecodeStatus::kNoPayload, "no payload");
     case v1::Envelope::kFeatures: return ValidateFeatures(envelope.features(), why);
-    case v1::Envelope::kHeartbeat: return ValidateHeartbeat(envelope.heartbeat(), why);
+    case v1::Envelope::kHeartbeat:
+      if (DecodeStatus s = ValidateHeartbeat(envelope.heartbeat(), why); s != DecodeStatus::kOk) return s;
+      return ValidateRanges(envelope.heartbeat().abandoned(), h.sequence(), "heartbeat", why);
     case v1::Envelope::kCommand: return ValidateCommand(envelope.command(), why);
     case v1::Envelope::kHello:
       if (!Finite(envelope.hello().nominal_fps())) return Invalid(why, "hello: non-finite nominal_fps");
+      return ValidateRanges(envelope.hello().abandoned(), h.sequence(), "hello", why);
+    case v1::Envelope::kAck:
+      if (!envelope.ack().ok() && envelope.ack().error().empty()) {
+        return Invalid(why, "command ack: not ok but no error text");
+      }
       return DecodeStatus::kOk;
-    case v1::Envelope::kAck: return DecodeStatus::kOk;
+    case v1::Envelope::kReceipt:
+      if (envelope.receipt().boot_id() == 0) return Invalid(why, "receipt: boot_id is 0");
+      return DecodeStatus::kOk;
   }
   return fail(DecodeStatus::kNoPayload, "unknown payload");
 }

@@ -1,18 +1,54 @@
-// lightcap-edge: the daemon of one witness camera unit.
+// lightcap-edge: the daemon of one witness camera unit (docs/edge.md).
+#include <signal.h>
+
+#include <atomic>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <string>
 
 #include "common/base/error.h"
+#include "edge/config/edge_config.h"
+#include "edge/daemon/processor_factory.h"
+#include "edge/daemon/unit.h"
+#include "edge/source/frame_source.h"
 #include "edge/source/libcamera_source.h"
 
 namespace {
 
 constexpr const char* kUsage =
-    "usage: lightcap-edge [--version] [--list-cameras]\n"
-    "  --list-cameras   list the cameras libcamera sees on this unit\n"
-    "  --version        print the version and exit\n";
+    "usage: lightcap-edge --config edge.yaml | --list-cameras | --make-keys PREFIX | --version\n"
+    "  --config FILE      run the unit as FILE says (docs/edge.md); SIGTERM/SIGINT stop it cleanly\n"
+    "  --list-cameras     list the cameras libcamera sees on this unit\n"
+    "  --make-keys PREFIX write a new CURVE keypair: PREFIX.key (secret, mode 0600) and PREFIX.pub\n"
+    "  --version          print the version and exit\n";
+
+std::atomic<bool> g_stop{false};
+
+void OnSignal(int) { g_stop.store(true); }
+
+int RunConfig(const std::string& path) {
+  using namespace lightcap::edge;
+  const EdgeConfig config = LoadEdgeConfig(path);  // InputError → one line, exit 2
+  std::optional<CurveKeys> keys;
+  if (config.curve) keys = LoadCurveKeys(*config.curve);
+  std::string why;
+  std::unique_ptr<FrameProcessor> processor = MakeFrameProcessor(config, &why);
+  if (!processor) throw lightcap::InputError(why);
+  std::unique_ptr<FrameSource> source = OpenFrameSource(config.source, &why);
+  if (!source) throw lightcap::InputError(config.file + ": source: " + why);
+
+  struct sigaction action {};
+  action.sa_handler = OnSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGINT, &action, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  const UnitResult result = RunUnit(config, keys, std::move(source), std::move(processor), g_stop);
+  std::fprintf(stderr, "lightcap-edge: %s\n", result.summary.c_str());
+  return result.exit_code;
+}
 
 int Run(int argc, char** argv) {
   if (argc < 2) {
@@ -31,6 +67,16 @@ int Run(int argc, char** argv) {
   }
   if (arg == "--help" || arg == "-h") {
     std::fputs(kUsage, stdout);
+    return 0;
+  }
+  if ((arg == "--config" || arg == "--make-keys") && argc != 3) {
+    std::fprintf(stderr, "lightcap-edge: %s needs one argument\n%s", arg.c_str(), kUsage);
+    return 2;
+  }
+  if (arg == "--config") return RunConfig(argv[2]);
+  if (arg == "--make-keys") {
+    lightcap::edge::WriteCurveKeypair(argv[2]);
+    std::printf("lightcap-edge: wrote %s.key (secret, 0600) and %s.pub\n", argv[2], argv[2]);
     return 0;
   }
   std::fprintf(stderr, "lightcap-edge: unknown option '%s'\n%s", arg.c_str(), kUsage);

@@ -1,5 +1,6 @@
-// The libcamera path of the edge: what cameras libcamera sees on this unit. All libcamera code lives in
-// libcamera_source.cc so that it can be rebuilt against a target's own (newer) libcamera.
+// The libcamera path of the edge: the cameras libcamera sees on this unit, and the capture source
+// (MakeLibcameraSource in sources.h). All libcamera code lives in libcamera_source.cc so that it can be rebuilt
+// against a target's own (newer) libcamera; this header names no libcamera type.
 #pragma once
 
 #include <string>

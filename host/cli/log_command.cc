@@ -26,6 +26,8 @@ std::string DescribeEnvelope(const v1::Envelope& e) {
                   : "");
     case v1::Envelope::kAck: return text + "ack " + std::to_string(e.ack().command_id());
     case v1::Envelope::kCommand: return text + "command " + std::to_string(e.command().command_id());
+    case v1::Envelope::kReceipt:
+      return text + "receipt through=" + std::to_string(e.receipt().through_sequence());
     case v1::Envelope::PAYLOAD_NOT_SET: break;
   }
   return text + "(no payload)";

@@ -143,6 +143,52 @@ TEST(Envelope, RandomBytesNeverCrashAndAreCounted) {
   EXPECT_NE(counters.Summary().find("dropped"), std::string::npos);
 }
 
+// Delivery payloads (docs/wire.md "Delivery"): receipts name a unit run; abandoned ranges are ascending,
+// disjoint and below the message's own sequence; a failed ack says why.
+TEST(Envelope, DeliveryPayloadsAreValidated) {
+  std::string why;
+  v1::Envelope receipt;
+  FillHeader("host", 9, 1, 1, receipt.mutable_header());
+  receipt.mutable_receipt()->set_boot_id(0x1234);
+  receipt.mutable_receipt()->set_through_sequence(41);
+  EXPECT_EQ(RoundTrip(receipt, &why), DecodeStatus::kOk) << why;
+  receipt.mutable_receipt()->set_boot_id(0);
+  EXPECT_EQ(RoundTrip(receipt, &why), DecodeStatus::kInvalidPayload);
+  EXPECT_NE(why.find("receipt"), std::string::npos) << why;
+
+  v1::Envelope heartbeat;
+  FillHeader("w0", 1, 20, 1, heartbeat.mutable_header());
+  const auto add = [&heartbeat](uint64_t first, uint64_t last) {
+    v1::SequenceRange* r = heartbeat.mutable_heartbeat()->add_abandoned();
+    r->set_first(first);
+    r->set_last(last);
+  };
+  add(3, 5);
+  add(7, 19);
+  EXPECT_EQ(RoundTrip(heartbeat, &why), DecodeStatus::kOk) << why;
+  add(19, 19);  // overlaps the previous range
+  EXPECT_EQ(RoundTrip(heartbeat, &why), DecodeStatus::kInvalidPayload);
+  heartbeat.mutable_heartbeat()->mutable_abandoned()->RemoveLast();
+  add(20, 20);  // not below the heartbeat's own sequence
+  EXPECT_EQ(RoundTrip(heartbeat, &why), DecodeStatus::kInvalidPayload);
+  EXPECT_NE(why.find("abandoned"), std::string::npos) << why;
+
+  v1::Envelope hello;
+  FillHeader("w0", 1, 4, 1, hello.mutable_header());
+  v1::SequenceRange* backwards = hello.mutable_hello()->add_abandoned();
+  backwards->set_first(3);
+  backwards->set_last(2);
+  EXPECT_EQ(RoundTrip(hello, &why), DecodeStatus::kInvalidPayload);
+
+  v1::Envelope ack;
+  FillHeader("w0", 1, 2, 1, ack.mutable_header());
+  ack.mutable_ack()->set_command_id(3);
+  ack.mutable_ack()->set_ok(false);
+  EXPECT_EQ(RoundTrip(ack, &why), DecodeStatus::kInvalidPayload) << "a failed ack without its reason";
+  ack.mutable_ack()->set_error("set_mode: mode must be idle, calibration or tracking");
+  EXPECT_EQ(RoundTrip(ack, &why), DecodeStatus::kOk) << why;
+}
+
 TEST(Envelope, CountersSummaryNamesStatuses) {
   WireCounters counters;
   counters.Count(DecodeStatus::kOk);

@@ -1,0 +1,189 @@
+// edge.yaml reading and CURVE key files (docs/edge.md "Configuration", "CURVE keys").
+#include "edge/config/edge_config.h"
+
+#include <sys/stat.h>
+#include <zmq.h>
+
+#include <cctype>
+#include <fstream>
+
+#include "common/base/error.h"
+#include "common/io/text_file.h"
+#include "common/io/yaml_reader.h"
+
+namespace lightcap::edge {
+namespace {
+
+SourceConfig ReadSource(const YamlNode& node) {
+  SourceConfig s;
+  const std::size_t kind = node.Required("kind").AsChoice({"libcamera", "v4l2", "files", "synthetic", "pattern"});
+  s.kind = static_cast<SourceKind>(kind);
+  switch (s.kind) {
+    case SourceKind::kLibcamera:
+      node.CheckKeys({"kind", "camera", "width", "height", "fps"});
+      s.camera = node.OptionalString("camera", "");
+      break;
+    case SourceKind::kV4l2:
+      node.CheckKeys({"kind", "device", "width", "height", "fps", "pixel_format"});
+      s.device = node.Required("device").AsNonEmptyString();
+      break;
+    case SourceKind::kFiles:
+      node.CheckKeys({"kind", "path", "fps", "frame_limit", "loop", "pixel_format"});
+      s.path = node.Required("path").AsNonEmptyString();
+      if (auto loop = node.Optional("loop")) s.loop = loop->AsBool();
+      s.fps = 0.0;
+      break;
+    case SourceKind::kSynthetic:
+      node.CheckKeys({"kind", "scenario", "camera", "fps", "frame_limit", "start_frame", "pixel_format"});
+      s.scenario = node.Required("scenario").AsNonEmptyString();
+      s.camera = node.Required("camera").AsNonEmptyString();
+      s.fps = 0.0;
+      if (auto start = node.Optional("start_frame"))
+        s.start_frame = static_cast<uint64_t>(start->AsIntInRange(0, 1 << 30));
+      break;
+    case SourceKind::kPattern:
+      node.CheckKeys({"kind", "width", "height", "fps", "frame_limit", "pixel_format"});
+      break;
+  }
+  if (auto w = node.Optional("width")) s.width = w->AsIntInRange(16, 16384);
+  if (auto h = node.Optional("height")) s.height = h->AsIntInRange(16, 16384);
+  if (auto fps = node.Optional("fps")) s.fps = fps->AsDoubleInRange(0.0, 1000.0);
+  if (auto limit = node.Optional("frame_limit")) s.frame_limit = static_cast<uint64_t>(limit->AsIntInRange(0, 1 << 30));
+  if (auto format = node.Optional("pixel_format"))
+    s.pixel_format = static_cast<PixelFormat>(format->AsChoice({"nv12", "i420", "bgr"}));
+  if (s.kind == SourceKind::kLibcamera || s.kind == SourceKind::kPattern) {
+    if (s.width % 2 != 0 || s.height % 2 != 0) node.Fail("width and height must be even (NV12)");
+  }
+  return s;
+}
+
+std::filesystem::path Resolve(const std::filesystem::path& base, const std::string& p) {
+  const std::filesystem::path path(p);
+  return path.is_absolute() || base.empty() ? path : base / path;
+}
+
+std::string ReadKey(const std::filesystem::path& file, bool secret) {
+  struct stat st {};
+  if (stat(file.c_str(), &st) != 0) {
+    throw InputError(InputLocation{file.string(), 0, ""},
+                     std::string("cannot read the CURVE key file: ") + std::strerror(errno));
+  }
+  if (secret && (st.st_mode & (S_IRWXG | S_IRWXO)) != 0) {
+    throw InputError(InputLocation{file.string(), 0, ""},
+                     "the secret key is accessible by group or others (chmod 600 it)");
+  }
+  std::string text = ReadTextFile(file);
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+  uint8_t decoded[32];
+  if (text.size() != 40 || zmq_z85_decode(decoded, text.c_str()) == nullptr) {
+    throw InputError(InputLocation{file.string(), 1, ""},
+                     "expected one 40-character Z85 CURVE key (make keys with lightcap-edge --make-keys)");
+  }
+  return text;
+}
+
+}  // namespace
+
+EdgeConfig ParseEdgeConfig(const std::string& yaml_text, const std::string& file_name,
+                           const std::filesystem::path& base_dir) {
+  const YamlDocument doc = YamlDocument::FromText(yaml_text, file_name);
+  const YamlNode root = doc.Root();
+  root.CheckKeys({"format", "unit_id", "camera_id", "mode", "processor", "detector", "source", "host", "delivery",
+                  "frame_queue", "heartbeat_period_s"});
+  EdgeConfig c;
+  c.file = file_name;
+  const YamlNode format = root.Required("format");
+  if (format.AsString() != kEdgeConfigFormat) {
+    format.Fail("expected '" + std::string(kEdgeConfigFormat) + "', got '" + format.AsString() + "'");
+  }
+  const YamlNode unit = root.Required("unit_id");
+  c.unit_id = unit.AsNonEmptyString();
+  for (char ch : c.unit_id) {
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-' && ch != '.') {
+      unit.Fail("'" + c.unit_id + "' has a character other than letters, digits, '_', '-', '.'");
+    }
+  }
+  c.camera_id = root.Has("camera_id") ? root.Required("camera_id").AsNonEmptyString() : c.unit_id;
+  if (auto mode = root.Optional("mode")) {
+    static constexpr v1::Mode kModes[] = {v1::MODE_IDLE, v1::MODE_CALIBRATION, v1::MODE_TRACKING};
+    c.mode = kModes[mode->AsChoice({"idle", "calibration", "tracking"})];
+  }
+  if (auto processor = root.Optional("processor")) {
+    c.processor = processor->AsChoice({"frame_info", "detector"}) == 0 ? "frame_info" : "detector";
+  }
+  if (c.processor == "detector") {
+    const YamlNode detector = root.Required("detector");
+    detector.CheckKeys({"studio", "yuv_matrix"});
+    c.detector.studio = Resolve(base_dir, detector.Required("studio").AsNonEmptyString());
+    if (auto m = detector.Optional("yuv_matrix")) {
+      c.detector.yuv_matrix = static_cast<int>(m->AsChoice({"bt601_limited", "bt709_limited", "bt601_full"}));
+    }
+  } else if (root.Has("detector")) {
+    root.Required("detector").Fail("only with processor: detector");
+  }
+  c.source = ReadSource(root.Required("source"));
+
+  const YamlNode host = root.Required("host");
+  host.CheckKeys({"endpoint", "curve"});
+  const YamlNode endpoint = host.Required("endpoint");
+  c.endpoint = endpoint.AsNonEmptyString();
+  if (c.endpoint.rfind("tcp://", 0) != 0 && c.endpoint.rfind("ipc://", 0) != 0) {
+    endpoint.Fail("expected a ZeroMQ endpoint such as tcp://studio-host:7700, got '" + c.endpoint + "'");
+  }
+  const YamlNode curve = host.Required("curve");
+  if (curve.IsScalar()) {
+    if (curve.AsString() != "none") curve.Fail("expected a map of key files, or 'none' (plaintext, development only)");
+  } else {
+    curve.CheckKeys({"secret_key_file", "public_key_file", "server_public_key_file"});
+    c.curve = CurveKeyFiles{Resolve(base_dir, curve.Required("secret_key_file").AsNonEmptyString()),
+                            Resolve(base_dir, curve.Required("public_key_file").AsNonEmptyString()),
+                            Resolve(base_dir, curve.Required("server_public_key_file").AsNonEmptyString())};
+  }
+  if (auto delivery = root.Optional("delivery")) {
+    delivery->CheckKeys({"resend_buffer_bytes", "resend_buffer_seconds", "reconnect_interval_ms", "drain_timeout_s"});
+    DeliveryConfig& d = c.delivery;
+    if (auto v = delivery->Optional("resend_buffer_bytes"))
+      d.resend_buffer_bytes = static_cast<size_t>(v->AsIntInRange(0, 1 << 30));
+    if (auto v = delivery->Optional("resend_buffer_seconds"))
+      d.resend_buffer_seconds = v->AsDoubleInRange(0.1, 86400.0);
+    if (auto v = delivery->Optional("reconnect_interval_ms")) d.reconnect_interval_ms = v->AsIntInRange(10, 60000);
+    if (auto v = delivery->Optional("drain_timeout_s")) d.drain_timeout_s = v->AsDoubleInRange(0.0, 600.0);
+  }
+  if (auto q = root.Optional("frame_queue")) c.frame_queue = static_cast<size_t>(q->AsIntInRange(1, 64));
+  if (auto h = root.Optional("heartbeat_period_s")) c.heartbeat_period_s = h->AsDoubleInRange(0.01, 3600.0);
+  return c;
+}
+
+EdgeConfig LoadEdgeConfig(const std::filesystem::path& path) {
+  return ParseEdgeConfig(ReadTextFile(path), path.string(), path.parent_path());
+}
+
+CurveKeys LoadCurveKeys(const CurveKeyFiles& files) {
+  return {ReadKey(files.secret_key_file, true), ReadKey(files.public_key_file, false),
+          ReadKey(files.server_public_key_file, false)};
+}
+
+void WriteCurveKeypair(const std::filesystem::path& prefix) {
+  char public_key[41], secret_key[41];
+  if (zmq_curve_keypair(public_key, secret_key) != 0) {
+    throw InputError("zmq_curve_keypair failed: this libzmq has no CURVE support (built without libsodium)");
+  }
+  const std::filesystem::path secret_path = prefix.string() + ".key", public_path = prefix.string() + ".pub";
+  for (const auto& [path, text, mode] :
+       {std::tuple{secret_path, secret_key, 0600}, std::tuple{public_path, public_key, 0644}}) {
+    std::error_code ec;
+    if (std::filesystem::exists(path, ec)) {
+      throw InputError(InputLocation{path.string(), 0, ""}, "exists already; not overwriting a key");
+    }
+    const mode_t old_mask = umask(077);
+    std::ofstream out(path);
+    umask(old_mask);
+    out << text << "\n";
+    out.close();
+    if (!out || chmod(path.c_str(), static_cast<mode_t>(mode)) != 0) {
+      throw InputError(InputLocation{path.string(), 0, ""}, "cannot write the key file");
+    }
+  }
+}
+
+}  // namespace lightcap::edge

@@ -1,0 +1,294 @@
+// lightcap-test-receiver: the host end of the delivery protocol for the edge tests (docs/wire.md "Delivery").
+//
+// Binds a ROUTER (CURVE server with a ZAP allow-list when keys are given), writes every new message it receives
+// to a session log (common/wire/record_log.h: length + CRC32C per record, appended with write(2), so kill -9
+// loses no complete record), drops duplicates, keeps the receipt watermark per (unit, boot) — resumed from the
+// log after a restart — and sends Receipts. With --commands it sends a fixed list of commands after a unit's
+// first hello (tests/edge/edge_daemon_test.cc says which).
+//
+//   lightcap-test-receiver --log FILE --endpoint-file FILE [--bind tcp://127.0.0.1:*]
+//                          [--server-secret host.key --allow unit.pub ...] [--receipt-ms 20] [--commands]
+#include <signal.h>
+#include <zmq.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/wire/envelope.h"
+#include "common/wire/record_log.h"
+
+namespace {
+
+using lightcap::v1::Envelope;
+namespace wire = lightcap::wire;
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+
+[[noreturn]] void Die(const std::string& message) {
+  std::fprintf(stderr, "lightcap-test-receiver: %s\n", message.c_str());
+  std::exit(2);
+}
+
+std::string ReadKeyFile(const std::string& path) {
+  std::ifstream in(path);
+  std::string key;
+  if (!(in >> key) || key.size() != 40) Die(path + ": not a Z85 CURVE key");
+  return key;
+}
+
+// The ZAP handler: CURVE clients whose public key is in `allowed` pass (user id = their Z85 key), others get 400.
+void ZapLoop(void* context, std::set<std::string> allowed) {
+  void* zap = zmq_socket(context, ZMQ_REP);
+  int linger = 0;
+  zmq_setsockopt(zap, ZMQ_LINGER, &linger, sizeof linger);
+  if (zmq_bind(zap, "inproc://zeromq.zap.01") != 0) Die("cannot bind the ZAP handler");
+  int timeout_ms = 100;
+  zmq_setsockopt(zap, ZMQ_RCVTIMEO, &timeout_ms, sizeof timeout_ms);
+  while (!g_stop) {
+    std::vector<std::string> frames;
+    for (;;) {
+      zmq_msg_t msg;
+      zmq_msg_init(&msg);
+      if (zmq_msg_recv(&msg, zap, 0) < 0) {
+        zmq_msg_close(&msg);
+        break;
+      }
+      frames.emplace_back(static_cast<const char*>(zmq_msg_data(&msg)), zmq_msg_size(&msg));
+      const bool more = zmq_msg_more(&msg);
+      zmq_msg_close(&msg);
+      if (!more) break;
+    }
+    if (frames.size() < 6) continue;
+    std::string z85;
+    bool ok = false;
+    if (frames[5] == "CURVE" && frames.size() >= 7 && frames[6].size() == 32) {
+      char text[41];
+      zmq_z85_encode(text, reinterpret_cast<const uint8_t*>(frames[6].data()), 32);
+      z85 = text;
+      ok = allowed.count(z85) != 0;
+    }
+    const std::string status = ok ? "200" : "400", reason = ok ? "OK" : "key not allowed";
+    const std::string reply[] = {"1.0", frames[1], status, reason, ok ? z85 : "", ""};
+    for (int i = 0; i < 6; ++i) zmq_send(zap, reply[i].data(), reply[i].size(), i < 5 ? ZMQ_SNDMORE : 0);
+  }
+  zmq_close(zap);
+}
+
+struct Stream {
+  uint64_t through = 0;
+  std::set<uint64_t> settled_above;  // received or abandoned, > through
+  std::string identity;
+  bool receipt_due = false;
+  uint64_t receipted = 0;
+};
+
+class Receiver {
+ public:
+  // Applies one message to the watermark; false for a duplicate.
+  bool Accept(const Envelope& e) {
+    Stream& s = streams_[{e.header().unit_id(), e.header().boot_id()}];
+    const uint64_t seq = e.header().sequence();
+    if (seq <= s.through || s.settled_above.count(seq) != 0) return false;
+    s.settled_above.insert(seq);
+    const auto* ranges = e.has_hello()       ? &e.hello().abandoned()
+                         : e.has_heartbeat() ? &e.heartbeat().abandoned()
+                                             : nullptr;
+    if (ranges != nullptr) {
+      for (const lightcap::v1::SequenceRange& r : *ranges) {
+        for (uint64_t a = std::max(r.first(), s.through + 1); a <= r.last(); ++a) s.settled_above.insert(a);
+      }
+    }
+    while (!s.settled_above.empty() && *s.settled_above.begin() == s.through + 1) {
+      s.settled_above.erase(s.settled_above.begin());
+      ++s.through;
+    }
+    if (e.has_hello()) s.receipt_due = true;
+    return true;
+  }
+  Stream& StreamOf(const Envelope& e) { return streams_[{e.header().unit_id(), e.header().boot_id()}]; }
+  std::map<std::pair<std::string, uint64_t>, Stream>& streams() { return streams_; }
+
+ private:
+  std::map<std::pair<std::string, uint64_t>, Stream> streams_;
+};
+
+void SendEnvelope(void* router, const std::string& identity, Envelope* e, uint64_t* sequence, uint64_t boot_id) {
+  wire::FillHeader("receiver", boot_id, ++*sequence, 0, e->mutable_header());
+  std::string bytes;
+  if (!wire::EncodeEnvelope(*e, &bytes)) return;
+  zmq_send(router, identity.data(), identity.size(), ZMQ_SNDMORE);
+  zmq_send(router, bytes.data(), bytes.size(), 0);
+}
+
+void SendRaw(void* router, const std::string& identity, const std::string& bytes) {
+  zmq_send(router, identity.data(), identity.size(), ZMQ_SNDMORE);
+  zmq_send(router, bytes.data(), bytes.size(), 0);
+}
+
+// The --commands list, answered by the unit with acks 1, 2, 4, 5 (3 is malformed: no ack, counted as rejected).
+void SendCommands(void* router, const std::string& identity, uint64_t* sequence, uint64_t boot_id) {
+  Envelope set_mode;
+  set_mode.mutable_command()->set_command_id(1);
+  set_mode.mutable_command()->mutable_set_mode()->set_mode(lightcap::v1::MODE_CALIBRATION);
+  SendEnvelope(router, identity, &set_mode, sequence, boot_id);
+  Envelope exposure;
+  exposure.mutable_command()->set_command_id(2);
+  exposure.mutable_command()->mutable_set_exposure()->set_auto_exposure(false);
+  exposure.mutable_command()->mutable_set_exposure()->set_exposure_us(5000);
+  exposure.mutable_command()->mutable_set_exposure()->set_analogue_gain(2.0);
+  SendEnvelope(router, identity, &exposure, sequence, boot_id);
+  SendRaw(router, identity, "this is not a protobuf Envelope \xff\xff\xff");
+  Envelope thresholds;  // min > max: parses, fails validation
+  thresholds.mutable_command()->set_command_id(4);
+  thresholds.mutable_command()->mutable_set_thresholds()->set_min_marker_area_px(50);
+  thresholds.mutable_command()->mutable_set_thresholds()->set_max_marker_area_px(10);
+  SendEnvelope(router, identity, &thresholds, sequence, boot_id);
+  Envelope other;
+  other.mutable_command()->set_command_id(5);
+  other.mutable_command()->set_target_unit_id("some-other-unit");
+  other.mutable_command()->mutable_set_mode()->set_mode(lightcap::v1::MODE_IDLE);
+  SendEnvelope(router, identity, &other, sequence, boot_id);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string log_path, endpoint_file, bind = "tcp://127.0.0.1:*", server_secret;
+  std::set<std::string> allowed;
+  int receipt_ms = 20;
+  bool commands = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const auto value = [&]() -> std::string {
+      if (i + 1 >= argc) Die(arg + " needs a value");
+      return argv[++i];
+    };
+    if (arg == "--log")
+      log_path = value();
+    else if (arg == "--endpoint-file")
+      endpoint_file = value();
+    else if (arg == "--bind")
+      bind = value();
+    else if (arg == "--server-secret")
+      server_secret = ReadKeyFile(value());
+    else if (arg == "--allow")
+      allowed.insert(ReadKeyFile(value()));
+    else if (arg == "--receipt-ms")
+      receipt_ms = std::stoi(value());
+    else if (arg == "--commands")
+      commands = true;
+    else
+      Die("unknown option " + arg);
+  }
+  if (log_path.empty() || endpoint_file.empty()) Die("--log and --endpoint-file are required");
+  signal(SIGTERM, OnSignal);
+  signal(SIGINT, OnSignal);
+
+  // Resume: the watermarks from what the log already holds.
+  Receiver receiver;
+  if (std::filesystem::exists(log_path)) {
+    wire::RecordReader reader;
+    std::string why, payload;
+    if (!reader.Open(log_path, &why)) Die(why);
+    while (reader.Next(&payload)) {
+      Envelope e;
+      if (wire::DecodeEnvelope(payload.data(), payload.size(), &e) == wire::DecodeStatus::kOk) receiver.Accept(e);
+    }
+  }
+  wire::RecordWriter writer;
+  std::string why;
+  if (!writer.Open(log_path, wire::FsyncPolicy{0, 0}, &why)) Die(why);
+
+  void* context = zmq_ctx_new();
+  std::thread zap;
+  if (!server_secret.empty()) zap = std::thread(ZapLoop, context, allowed);
+  void* router = zmq_socket(context, ZMQ_ROUTER);
+  int one = 1, linger = 0;
+  zmq_setsockopt(router, ZMQ_ROUTER_HANDOVER, &one, sizeof one);
+  zmq_setsockopt(router, ZMQ_LINGER, &linger, sizeof linger);
+  if (!server_secret.empty()) {
+    zmq_setsockopt(router, ZMQ_CURVE_SERVER, &one, sizeof one);
+    zmq_setsockopt(router, ZMQ_CURVE_SECRETKEY, server_secret.c_str(), 41);
+  }
+  // Binding again right after a kill -9 of the previous receiver: retry briefly.
+  int rc = -1;
+  for (int attempt = 0; attempt < 50 && rc != 0; ++attempt) {
+    rc = zmq_bind(router, bind.c_str());
+    if (rc != 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (rc != 0) Die("cannot bind " + bind + ": " + zmq_strerror(zmq_errno()));
+  char endpoint[256];
+  size_t endpoint_size = sizeof endpoint;
+  zmq_getsockopt(router, ZMQ_LAST_ENDPOINT, endpoint, &endpoint_size);
+  {
+    const std::string tmp = endpoint_file + ".tmp";
+    std::ofstream(tmp) << endpoint << "\n";
+    std::filesystem::rename(tmp, endpoint_file);
+  }
+
+  const uint64_t boot_id = wire::NewBootId();
+  uint64_t sequence = 0, accepted = 0, duplicates = 0, malformed = 0;
+  std::set<std::pair<std::string, uint64_t>> commanded;
+  auto next_receipts = std::chrono::steady_clock::now();
+  while (!g_stop) {
+    zmq_pollitem_t item{router, 0, ZMQ_POLLIN, 0};
+    zmq_poll(&item, 1, 10);
+    for (;;) {
+      zmq_msg_t id, body;
+      zmq_msg_init(&id);
+      if (zmq_msg_recv(&id, router, ZMQ_DONTWAIT) < 0) {
+        zmq_msg_close(&id);
+        break;
+      }
+      const std::string identity(static_cast<const char*>(zmq_msg_data(&id)), zmq_msg_size(&id));
+      zmq_msg_close(&id);
+      zmq_msg_init(&body);
+      zmq_msg_recv(&body, router, 0);
+      Envelope e;
+      const wire::DecodeStatus status = wire::DecodeEnvelope(zmq_msg_data(&body), zmq_msg_size(&body), &e);
+      if (status != wire::DecodeStatus::kOk) {
+        ++malformed;
+      } else if (receiver.Accept(e)) {
+        ++accepted;
+        if (!writer.Append(zmq_msg_data(&body), zmq_msg_size(&body), &why)) Die(why);
+        Stream& s = receiver.StreamOf(e);
+        s.identity = identity;
+        if (commands && e.has_hello() && commanded.insert({e.header().unit_id(), e.header().boot_id()}).second) {
+          SendCommands(router, identity, &sequence, boot_id);
+        }
+      } else {
+        ++duplicates;
+        receiver.StreamOf(e).identity = identity;
+      }
+      zmq_msg_close(&body);
+    }
+    const auto now = std::chrono::steady_clock::now();
+    const bool periodic = now >= next_receipts;
+    if (periodic) next_receipts = now + std::chrono::milliseconds(receipt_ms);
+    for (auto& [key, s] : receiver.streams()) {
+      if (s.identity.empty() || !(s.receipt_due || (periodic && s.through != s.receipted))) continue;
+      Envelope receipt;
+      receipt.mutable_receipt()->set_boot_id(key.second);
+      receipt.mutable_receipt()->set_through_sequence(s.through);
+      SendEnvelope(router, s.identity, &receipt, &sequence, boot_id);
+      s.receipted = s.through;
+      s.receipt_due = false;
+    }
+  }
+  std::fprintf(stderr, "lightcap-test-receiver: accepted %llu, duplicates %llu, malformed %llu\n",
+               static_cast<unsigned long long>(accepted), static_cast<unsigned long long>(duplicates),
+               static_cast<unsigned long long>(malformed));
+  zmq_close(router);
+  if (zap.joinable()) zap.join();
+  zmq_ctx_term(context);
+  return 0;
+}
