@@ -8,6 +8,8 @@ set(register_sources register/rig_registration.cc register/rig_geometry.cc regis
                      register/marker_log.cc register/probe_registration.cc register/hand_eye.cc
                      register/still_window.cc)
 set(report_sources report/plot.cc)
+list(APPEND report_sources report/floor_illuminance.cc report/report_inputs.cc report/report_plots.cc
+                           report/light_report.cc)
 lightcap_find(nlohmann_json DEBIAN nlohmann-json3-dev)
 set(lights_sources lights/probe_rays.cc lights/probe_views.cc lights/light_triangulation.cc lights/blob_matching.cc
                    lights/falloff_fit.cc lights/light_estimator.cc lights/lights_file.cc lights/light_compare.cc
@@ -28,3 +30,4 @@ target_sources(lightcap PRIVATE cli/handeye_command.cc)
 target_sources(lightcap PRIVATE cli/estimate_command.cc cli/compare_command.cc cli/lights_inputs.cc
                                 cli/radiometric_command.cc)
 target_sources(lightcap PRIVATE cli/blobs_command.cc cli/export_command.cc)
+target_sources(lightcap PRIVATE cli/report_command.cc)

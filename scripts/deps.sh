@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libopencv-dev libceres-dev libprotobuf-dev protobuf-compiler
   libzmq3-dev cppzmq-dev libcamera-dev libgphoto2-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libtinygltf-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  chromium
 )
 
 missing=()

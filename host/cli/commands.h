@@ -24,5 +24,6 @@ void RegisterCompareCommand(CLI::App& app, CommandAction* action);
 void RegisterRadiometricCommand(CLI::App& app, CommandAction* action);
 void RegisterBlobsCommand(CLI::App& app, CommandAction* action);
 void RegisterExportCommand(CLI::App& app, CommandAction* action);
+void RegisterReportCommand(CLI::App& app, CommandAction* action);
 
 }  // namespace lightcap::cli
