@@ -7,7 +7,7 @@ set(studio_sources studio/studio.cc studio/studio_yaml.cc)
 set(io_sources io/text_file.cc io/yaml_reader.cc io/calibration_file.cc)
 set(wire_sources wire/envelope.cc wire/record_log.cc)
 set(session_sources session/yaml_fields.cc session/session_folder.cc session/session_log.cc session/probe_files.cc session/truth.cc
-    session/handeye_files.cc)
+    session/handeye_files.cc session/response_file.cc)
 set(pattern_sources pattern/pattern_detector.cc pattern/circle_grid_detector.cc pattern/chessboard_detector.cc)
 
 lightcap_add_library(common

@@ -18,8 +18,9 @@ list(APPEND lights_sources lights/blob_detector.cc)
 lightcap_find(TinyGLTF DEBIAN libtinygltf-dev)
 set(export_sources export/spot_cone.cc export/export_scene.cc export/gltf_writer.cc export/usd_writer.cc
                    export/ies_writer.cc export/json_writer.cc)
+set(probe_sources probe/hdr_merge.cc)
 lightcap_add_library(host
-  SOURCES ${calib_sources} ${register_sources} ${report_sources} ${lights_sources} ${export_sources}
+  SOURCES ${calib_sources} ${register_sources} ${report_sources} ${lights_sources} ${export_sources} ${probe_sources}
   PUBLIC_DEPS lightcap::common Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 lightcap_add_executable(lightcap
@@ -30,4 +31,4 @@ target_sources(lightcap PRIVATE cli/handeye_command.cc)
 target_sources(lightcap PRIVATE cli/estimate_command.cc cli/compare_command.cc cli/lights_inputs.cc
                                 cli/radiometric_command.cc)
 target_sources(lightcap PRIVATE cli/blobs_command.cc cli/export_command.cc)
-target_sources(lightcap PRIVATE cli/report_command.cc)
+target_sources(lightcap PRIVATE cli/report_command.cc cli/run_command.cc)

@@ -5,11 +5,13 @@
 
 #include "common/session/handeye_files.h"
 #include "common/session/probe_files.h"
+#include "common/session/response_file.h"
 #include "common/session/session_log.h"
 #include "common/session/truth.h"
 #include "common/studio/studio_yaml.h"
 #include "sim/features.h"
 #include "sim/image_output.h"
+#include "sim/render/bracket.h"
 #include "sim/studio_generator.h"
 
 namespace lightcap::sim {
@@ -102,6 +104,20 @@ SimulationSummary WriteSession(const Scenario& scenario, const SimulationOptions
   }
   session::WriteProbeCaptures(captures, paths.CapturesYaml());
   if (!images) session::WriteProbeBlobs(features.blobs, paths.BlobsYaml());
+  if (images && !scenario.probe_exposure.exposure_times_s.empty()) {
+    // The brackets' camera response, as a calibrated camera would have it (lightcap blobs merges with it).
+    const CameraResponse& response = scenario.probe_exposure.response;
+    session::ProbeResponse r;
+    r.camera_id = captures.camera_id;
+    r.bits = response.bits;
+    r.gain = response.gain;
+    r.source = "simulated";
+    for (int z = 0; z < response.MaxDn(); ++z) r.exposure_of_dn.push_back(ExposureOfDn(response, z));
+    double clip = 0.0, unused = 0.0;
+    ExposureIntervalOfDn(response, response.MaxDn(), &clip, &unused);
+    r.exposure_of_dn.push_back(clip);
+    session::WriteProbeResponse(r, paths.ProbeResponseYaml());
+  }
 
   if (generated.truth.hand_eye) {
     std::filesystem::create_directories(paths.HandEyeDir());

@@ -40,6 +40,8 @@ class SessionPaths {
   std::filesystem::path CalibImage(std::string_view camera_id, int view_index) const;
   std::filesystem::path ProbesDir() const { return root_ / "probes"; }
   std::filesystem::path CapturesYaml() const { return ProbesDir() / "captures.yaml"; }
+  // probes/response.yaml: the probe camera's inverse response (merging its brackets).
+  std::filesystem::path ProbeResponseYaml() const { return ProbesDir() / "response.yaml"; }
   std::filesystem::path BlobsYaml() const { return ProbesDir() / "blobs.yaml"; }
   // probes/probe_NNNN<extension> (".hdr" or ".exr"), probes/probe_NNNN_bK.png,
   // probes/witness/<camera_id>/capture_NNNN.png

@@ -13,11 +13,13 @@
 
 #include "common/base/error.h"
 #include "common/session/probe_files.h"
+#include "common/session/response_file.h"
 #include "common/session/session_folder.h"
 #include "host/cli/commands.h"
 #include "host/cli/lights_inputs.h"
 #include "host/cli/progress_line.h"
 #include "host/lights/blob_detector.h"
+#include "host/probe/hdr_merge.h"
 
 namespace lightcap::cli {
 namespace {
@@ -29,6 +31,7 @@ struct BlobsArgs {
   double min_area_px = lights::BlobDetectorOptions{}.min_area_px;
   double field_of_view_deg = 190.0;
   int jobs = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
+  bool from_brackets = false;  // merge the LDR brackets even where a capture has an HDR file
 };
 
 // The linear HDR image of a capture as CV_32FC3 (B G R); one-line InputError when it cannot be read.
@@ -48,6 +51,32 @@ cv::Mat ReadProbeImage(const std::filesystem::path& path) {
   return image;
 }
 
+// A capture's LDR brackets merged with the probe camera's response (host/probe/hdr_merge.h): the radiance and the
+// "clipped in the shortest exposure" mask for the blob detector.
+probe::HdrMerge MergeCapture(const session::SessionPaths& paths, const session::ProbeCapture& capture,
+                             const probe::ResponseTable& response) {
+  std::vector<probe::Exposure> exposures;
+  for (const session::ProbeBracket& b : capture.brackets) {
+    const std::filesystem::path path = paths.Resolve(b.file);
+    if (!std::filesystem::exists(path)) throw InputError(path.string() + ": no such file");
+    cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+    if (image.empty()) throw InputError(path.string() + ": unreadable image");
+    if (image.type() != CV_8UC3 && image.type() != CV_16UC3)
+      throw InputError(path.string() + ": not an 8- or 16-bit RGB exposure (OpenCV type " +
+                       std::to_string(image.type()) + ")");
+    if ((image.type() == CV_8UC3) != (response.max_dn <= 255))
+      throw InputError(path.string() + ": " + (image.type() == CV_8UC3 ? "8" : "16") +
+                       "-bit exposure, but the probe response (probes/response.yaml) has max DN " +
+                       std::to_string(response.max_dn));
+    exposures.push_back({std::move(image), b.exposure_time_s});
+  }
+  try {
+    return probe::MergeBrackets(exposures, response);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(paths.CapturesYaml().string() + ": probe " + std::to_string(capture.probe_index) + ": " + e.what());
+  }
+}
+
 int Run(const BlobsArgs& args) {
   const session::SessionPaths paths(args.session);
   const Studio studio = session::ReadSessionStudio(paths);
@@ -58,12 +87,29 @@ int Run(const BlobsArgs& args) {
   if (captures.camera_id != probe.id)
     throw InputError(InputLocation{paths.CapturesYaml().string(), 0, "camera_id"},
                      "'" + captures.camera_id + "' is not the studio's probe camera '" + probe.id + "'");
-  for (const session::ProbeCapture& c : captures.captures)
-    if (c.hdr_file.empty())
+  // Which captures merge brackets: those without an HDR file, or all with --from-brackets. They need the response.
+  bool any_merge = false;
+  for (const session::ProbeCapture& c : captures.captures) {
+    const bool merge = args.from_brackets || c.hdr_file.empty();
+    if (merge && c.brackets.empty())
       throw InputError(
-          InputLocation{paths.CapturesYaml().string(), 0, "captures[" + std::to_string(c.probe_index) + "].hdr_file"},
-          "probe " + std::to_string(c.probe_index) +
-              " has no linear HDR image (merging LDR brackets is not supported yet)");
+          InputLocation{paths.CapturesYaml().string(), 0, "captures[" + std::to_string(c.probe_index) + "]"},
+          "probe " + std::to_string(c.probe_index) + " has " +
+              (c.hdr_file.empty() ? "neither a linear HDR image nor LDR brackets" : "no LDR brackets to merge"));
+    any_merge = any_merge || merge;
+  }
+  probe::ResponseTable response;
+  if (any_merge) {
+    if (!std::filesystem::exists(paths.ProbeResponseYaml()))
+      throw InputError(paths.ProbeResponseYaml().string() +
+                       ": no probe camera response, needed to merge the brackets (docs/capture.md \"Camera response\")");
+    const session::ProbeResponse r = session::ReadProbeResponse(paths.ProbeResponseYaml());
+    response.max_dn = (1 << r.bits) - 1;
+    response.gain = r.gain;
+    response.exposure_of_dn = r.exposure_of_dn;
+    std::string bad;
+    if (!response.Check(&bad)) throw InputError(paths.ProbeResponseYaml().string() + ": " + bad);
+  }
 
   lights::BlobDetectorOptions options;
   options.threshold_rel = args.threshold_rel;
@@ -87,7 +133,14 @@ int Run(const BlobsArgs& args) {
       const session::ProbeCapture& c = captures.captures[i];
       const std::filesystem::path path = paths.Resolve(c.hdr_file);
       try {
-        detections[i] = lights::DetectBlobs(ReadProbeImage(path), probe.intrinsics, options, {}, path.string());
+        if (args.from_brackets || c.hdr_file.empty()) {
+          const probe::HdrMerge merged = MergeCapture(paths, c, response);
+          detections[i] = lights::DetectBlobs(merged.radiance, probe.intrinsics, options, merged.saturated,
+                                              paths.CapturesYaml().string() + ": probe " +
+                                                  std::to_string(c.probe_index) + " (merged brackets)");
+        } else {
+          detections[i] = lights::DetectBlobs(ReadProbeImage(path), probe.intrinsics, options, {}, path.string());
+        }
       } catch (...) {
         errors[i] = std::current_exception();
         next = n;  // stop taking new captures
@@ -137,6 +190,8 @@ void RegisterBlobsCommand(CLI::App& app, CommandAction* action) {
   cmd->add_option("--field-of-view", args->field_of_view_deg,
                   "the probe lens's image circle, full angle in degrees (default 190)")
       ->check(CLI::Range(1.0, 360.0));
+  cmd->add_flag("--from-brackets", args->from_brackets,
+                "merge every capture's LDR brackets (with probes/response.yaml) even where it has an HDR file");
   cmd->add_option("--jobs", args->jobs,
                   "probe images processed at once (default: the machine's cores, at most 4; each full-resolution "
                   "24 MP image takes ~1 GB while it is processed)")

@@ -25,5 +25,6 @@ void RegisterRadiometricCommand(CLI::App& app, CommandAction* action);
 void RegisterBlobsCommand(CLI::App& app, CommandAction* action);
 void RegisterExportCommand(CLI::App& app, CommandAction* action);
 void RegisterReportCommand(CLI::App& app, CommandAction* action);
+void RegisterRunCommand(CLI::App& app, CommandAction* action);
 
 }  // namespace lightcap::cli

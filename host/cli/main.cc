@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   lightcap::cli::RegisterBlobsCommand(app, &action);
   lightcap::cli::RegisterExportCommand(app, &action);
   lightcap::cli::RegisterReportCommand(app, &action);
+  lightcap::cli::RegisterRunCommand(app, &action);
   bool known = argc < 2 || argv[1][0] == '-';
   for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->get_name() == argv[1];
   if (!known) {

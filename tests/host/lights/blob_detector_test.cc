@@ -448,8 +448,7 @@ TEST(BlobsCli, DetectsAndEstimateReadsTheBlobs) {
   r = RunCli("blobs " + dir.string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, "lightcap: " + paths.CapturesYaml().string() +
-                       ": captures[2].hdr_file: probe 2 has no linear HDR image (merging LDR brackets is not "
-                       "supported yet)\n");
+                       ": captures[2]: probe 2 has neither a linear HDR image nor LDR brackets\n");
   std::filesystem::remove_all(dir.parent_path());
 }
 

@@ -68,19 +68,28 @@ TEST(LightsCli, EstimateAndCompareASimulatedSession) {
   std::filesystem::remove_all(dir.parent_path());
 }
 
-// The whole pipeline as a user runs it on the simulated default studio: calibrate → handeye → register → estimate →
-// compare, each a process. Every lamp is found (compare exits 0) and each is within the bars — position 1 cm,
+// The whole pipeline as a user runs it on the simulated default studio: lightcap run (calibrate → handeye → register →
+// estimate → export → report, each a process), then compare. Every lamp is found (compare exits 0) and each is within the bars — position 1 cm,
 // direction 0.5°, beam angle 0.5°, k2 2 % — and within 4σ of the σs lights.json states (docs/lights.md "Measured":
 // the errors are ~0.5 mm, ≤ 0.35°, ≤ 0.04°, ≤ 0.4 %; the direction bar is the tight one, for the kicker lamp,
 // whose σ is 0.27°).
 TEST(LightsCli, WholePipelineOnTheDefaultStudio) {
   const std::filesystem::path dir = testing::ScratchDir() / "session";
   const std::string scenario = (testing::SourceDir() / "sim" / "scenarios" / "default.yaml").string();
-  for (const std::string& step : {"simulate " + scenario + " --out " + dir.string(), "calibrate " + dir.string(),
-                                  "handeye " + dir.string(), "register " + dir.string(), "estimate " + dir.string()}) {
-    const RunResult r = RunCli(step);
-    ASSERT_EQ(r.exit_code, 0) << step << "\n" << r.out << r.err;
+  RunResult run = RunCli("run " + dir.string());
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err, "lightcap: " + (dir / "session.yaml").string() + ": not a session folder (no session.yaml)\n");
+  // lightcap run: calibrate → handeye → register → estimate → export → report (no blobs stage at features level).
+  for (const std::string& step : {"simulate " + scenario + " --out " + dir.string(), "run " + dir.string()}) {
+    run = RunCli(step);
+    ASSERT_EQ(run.exit_code, 0) << step << "\n" << run.out << run.err;
   }
+  for (const char* stage : {"calibrate", "handeye", "register", "estimate", "export", "report"})
+    EXPECT_NE(run.out.find(std::string("== lightcap ") + stage + "\n"), std::string::npos) << stage;
+  EXPECT_EQ(run.out.find("== lightcap blobs"), std::string::npos);
+  for (const char* file : {"calibration.yaml", "hand_eye.yaml", "probe_poses.yaml", "lights.json", "lights.gltf",
+                           "lights.usda", "report.html"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "out" / file)) << file;
   const RunResult r = RunCli("compare " + dir.string());
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   std::printf("%s", r.out.c_str());
