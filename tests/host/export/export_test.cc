@@ -1,6 +1,6 @@
 // lightcap export on the simulated default studio (features level: calibrate, estimate with the true poses), checked
-// by the tools artists' pipelines use: the Khronos glTF validator, tinygltf reading the file back, an IES parse-back
-// and three.js's IESLoader, and the USD text's structure and numbers (docs/exports.md).
+// by the tools artists' pipelines use: the Khronos glTF validator, tinygltf and three.js's GLTFLoader reading the file
+// back, an IES parse-back and three.js's IESLoader, and the USD text's structure and numbers (docs/exports.md).
 #include <gtest/gtest.h>
 
 // As host/export/gltf_writer.cc, which holds tinygltf's implementation.
@@ -242,6 +242,42 @@ TEST(Export, ThreeJsIesLoaderReadsTheProfile) {
     }
     EXPECT_LT(worst, 1e-3) << l["id"];
   }
+}
+
+// three.js's GLTFLoader (what a three.js viewer builds from the file): one SpotLight per light at C·position, aimed
+// along C·direction, with k2 as intensity, the fitted outer cone as its angle and penumbra 1 − inner/outer; every
+// calibrated camera, the principal one with the vertical field of view of its fy.
+TEST(Export, ThreeJsGltfLoaderBuildsTheSpotLightsAndCameras) {
+  const nlohmann::json r = RunNode("parse_gltf_three.mjs", Session().dir / "out" / "lights.gltf");
+  ASSERT_FALSE(r.is_null());
+  const Eigen::Matrix3d C = exporter::GltfFromWorld();
+  std::ifstream in(Session().dir / "out" / "lights_export.json");
+  const nlohmann::json fits = nlohmann::json::parse(in);
+  ASSERT_EQ(r["lights"].size(), Session().lights["lights"].size());
+  for (const nlohmann::json& l : Session().lights["lights"]) {
+    const nlohmann::json* three = nullptr;
+    for (const nlohmann::json& x : r["lights"])
+      if (x["name"] == l["id"]) three = &x;
+    ASSERT_NE(three, nullptr) << l["id"];
+    const nlohmann::json* fit = nullptr;
+    for (const nlohmann::json& x : fits["lights"])
+      if (x["id"] == l["id"]) fit = &x;
+    ASSERT_NE(fit, nullptr);
+    EXPECT_LT((Vec((*three)["position"]) - C * Vec(l["position_m"])).norm(), 1e-6) << l["id"];
+    EXPECT_LT((Vec((*three)["direction"]) - C * Vec(l["direction"])).norm(), 1e-6) << l["id"];
+    EXPECT_NEAR((*three)["intensity"].get<double>(), l["k2"].get<double>(), 1e-6 * l["k2"].get<double>());
+    const double outer = (*fit)["outer_cone_deg"].get<double>() * kDeg, inner = (*fit)["inner_cone_deg"].get<double>() * kDeg;
+    EXPECT_NEAR((*three)["angle"].get<double>(), outer, 1e-9) << l["id"];
+    EXPECT_NEAR((*three)["penumbra"].get<double>(), 1 - inner / outer, 1e-9) << l["id"];
+  }
+  const MultiCameraCalibration cal = ReadCalibrationFile(Session().dir / "out" / "calibration.yaml");
+  EXPECT_EQ(r["cameras"].size(), cal.cameras.size());
+  for (const nlohmann::json& c : r["cameras"])
+    if (c["name"] == "principal") {
+      const CalibratedCamera* p = cal.FindCamera("principal");
+      EXPECT_NEAR(c["fov"].get<double>(), 2 * std::atan(p->intrinsics.height / (2 * p->intrinsics.params[1])) / kDeg,
+                  1e-6);
+    }
 }
 
 // The USD text: balanced, Z up in metres, one SphereLight per light whose transform puts it at the position with
