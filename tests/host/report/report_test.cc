@@ -294,7 +294,9 @@ TEST(Report, LightsThatAreNotOkAreListedNotDrawn) {
   for (const char* key : {"position_m", "position_sigma_m", "position_covariance_m2", "direction", "k1", "k2",
                           "cutoff_half_angle_deg", "beam_angle_deg"})
     l[key] = nullptr;
-  const std::filesystem::path dir = lightcap::testing::ScratchDir();
+  // Beside the session, not ScratchDir(): when this test made the session, ScratchDir() would empty its folder.
+  const std::filesystem::path dir = s.dir.parent_path() / "not_ok";
+  std::filesystem::create_directories(dir);
   WriteTextFileAtomically(dir / "lights.json", j.dump(2));
   const CommandResult r = RunCli("report " + s.dir.string() + " --lights " + (dir / "lights.json").string() +
                                  " --out " + (dir / "report.html").string());
@@ -318,7 +320,7 @@ TEST(Report, OpensInHeadlessChromium) {
   const std::string flags =
       "--headless=new --no-sandbox --disable-gpu --virtual-time-budget=10000 "
       "--user-data-dir=" +
-      (lightcap::testing::ScratchDir() / "chromium-profile").string();
+      (s.dir.parent_path() / "chromium-profile").string();  // not ScratchDir(): it would empty the session's folder
   const std::filesystem::path page = std::filesystem::absolute(s.dir / "out" / kReportFile);
   CommandResult r = lightcap::testing::RunCommand("timeout 120 chromium " + flags + " --dump-dom 'file://" +
                                                   page.string() + "' 2>/dev/null");
