@@ -9,6 +9,7 @@ option(LIGHTCAP_BUILD_SIM "Build the studio simulator library" ON)
 option(LIGHTCAP_BUILD_TESTS "Build the GoogleTest unit and end-to-end tests" ON)
 option(LIGHTCAP_BUILD_BENCH "Build the Google Benchmark programs" OFF)
 option(LIGHTCAP_WERROR "Treat compiler warnings as errors" OFF)
+option(LIGHTCAP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 
 if(LIGHTCAP_BUILD_HOST AND NOT LIGHTCAP_BUILD_SIM)
   message(FATAL_ERROR "LIGHTCAP_BUILD_HOST needs LIGHTCAP_BUILD_SIM=ON (the host CLI runs the simulator)")
@@ -48,6 +49,9 @@ if(LIGHTCAP_BUILD_TESTS)
 endif()
 if(LIGHTCAP_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(LIGHTCAP_FUZZ)  # scripts/fuzz.sh: with every LIGHTCAP_BUILD_* OFF, a tree of proto + common + the fuzz targets
+  add_subdirectory(tests/fuzz)
 endif()
 
 message(STATUS "lightcap ${PROJECT_VERSION}: edge=${LIGHTCAP_BUILD_EDGE} host=${LIGHTCAP_BUILD_HOST} "

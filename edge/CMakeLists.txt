@@ -5,11 +5,11 @@ set(edge_source_sources source/frame.cc source/frame_source.cc source/libcamera_
     source/replay_source.cc source/pattern_source.cc)
 lightcap_add_library(edge
   SOURCES ${edge_source_sources} config/edge_config.cc net/publisher.cc daemon/unit.cc daemon/processor_factory.cc
-          daemon/detector_processor.cc
+          daemon/detector_processor.cc daemon/ready_features_processor.cc
   PUBLIC_DEPS lightcap::common cppzmq opencv_imgproc
   PRIVATE_DEPS PkgConfig::LIBCAMERA yaml-cpp opencv_imgcodecs opencv_videoio)
 if(LIGHTCAP_BUILD_SIM)
-  target_sources(lightcap_edge PRIVATE source/synthetic_source.cc)
+  target_sources(lightcap_edge PRIVATE source/synthetic_source.cc source/synthetic_features_source.cc)
   target_compile_definitions(lightcap_edge PRIVATE LIGHTCAP_EDGE_SYNTHETIC=1)
   target_link_libraries(lightcap_edge PRIVATE lightcap::sim)
 endif()

@@ -5,6 +5,7 @@
 #include <zmq.h>
 
 #include <cctype>
+#include <charconv>
 #include <fstream>
 
 #include "common/base/error.h"
@@ -13,6 +14,17 @@
 
 namespace lightcap::edge {
 namespace {
+
+// An integer in [0, 2^63) (YamlNode::AsInt is 32-bit): CLOCK_REALTIME nanoseconds.
+int64_t AsNonNegativeInt64(const YamlNode& node) {
+  const std::string text = node.AsString();
+  int64_t value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size() || value < 0) {
+    node.Fail("expected an integer >= 0 (ns since the Unix epoch), got '" + text + "'");
+  }
+  return value;
+}
 
 SourceConfig ReadSource(const YamlNode& node) {
   SourceConfig s;
@@ -34,7 +46,22 @@ SourceConfig ReadSource(const YamlNode& node) {
       s.fps = 0.0;
       break;
     case SourceKind::kSynthetic:
-      node.CheckKeys({"kind", "scenario", "camera", "fps", "frame_limit", "start_frame", "pixel_format"});
+      if (auto level = node.Optional("level")) {
+        s.level = static_cast<SourceLevel>(level->AsChoice({"images", "features"}));
+      }
+      if (s.level == SourceLevel::kImages) {
+        for (const char* key : {"speed", "time_origin_ns"}) {
+          if (auto v = node.Optional(key)) v->Fail("only with level: features");
+        }
+        node.CheckKeys({"kind", "scenario", "camera", "level", "fps", "frame_limit", "start_frame", "pixel_format"});
+      } else {
+        for (const char* key : {"fps", "start_frame", "pixel_format"}) {
+          if (auto v = node.Optional(key)) v->Fail("only with level: images (features are paced by speed)");
+        }
+        node.CheckKeys({"kind", "scenario", "camera", "level", "speed", "time_origin_ns", "frame_limit"});
+        if (auto speed = node.Optional("speed")) s.speed = speed->AsDoubleInRange(0.001, 10000.0);
+        if (auto origin = node.Optional("time_origin_ns")) s.time_origin_ns = AsNonNegativeInt64(*origin);
+      }
       s.scenario = node.Required("scenario").AsNonEmptyString();
       s.camera = node.Required("camera").AsNonEmptyString();
       s.fps = 0.0;
@@ -122,6 +149,11 @@ EdgeConfig ParseEdgeConfig(const std::string& yaml_text, const std::string& file
     root.Required("detector").Fail("only with processor: detector");
   }
   c.source = ReadSource(root.Required("source"));
+  if (c.source.kind == SourceKind::kSynthetic && c.source.level == SourceLevel::kFeatures &&
+      c.processor != "frame_info") {
+    const std::string why = "must be frame_info (the default) with source.level features: the source supplies them";
+    root.Required("processor").Fail(why);
+  }
 
   const YamlNode host = root.Required("host");
   host.CheckKeys({"endpoint", "curve"});

@@ -10,6 +10,7 @@
 namespace lightcap::edge {
 
 // nullptr + *why (one line naming edge.yaml's processor field) when the processor is not in this build.
+// source.kind synthetic with level features: the pass-through ReadyFeaturesProcessor (processor must be frame_info).
 [[nodiscard]] std::unique_ptr<FrameProcessor> MakeFrameProcessor(const EdgeConfig& config, std::string* why);
 
 }  // namespace lightcap::edge

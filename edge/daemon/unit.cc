@@ -92,6 +92,7 @@ class Pipeline {
 
   // processing → network
   std::mutex outbox_mutex_;
+  std::condition_variable outbox_space_;  // for sources that are not live: processing waits instead of dropping
   std::deque<v1::Envelope> outbox_;
   std::atomic<bool> processing_done_{false};
 
@@ -184,7 +185,8 @@ void Pipeline::ProcessLoop() {
       ++period_detect_count_;
     }
     {
-      std::lock_guard<std::mutex> lock(outbox_mutex_);
+      std::unique_lock<std::mutex> lock(outbox_mutex_);
+      if (!source_->live()) outbox_space_.wait(lock, [this] { return outbox_.size() < kMaxOutbox; });
       if (outbox_.size() >= kMaxOutbox) {
         ++frames_dropped_;
         continue;
@@ -361,6 +363,7 @@ UnitResult Pipeline::Run(const std::optional<CurveKeys>& keys) {
       std::lock_guard<std::mutex> lock(outbox_mutex_);
       batch.swap(outbox_);
     }
+    outbox_space_.notify_one();
     for (v1::Envelope& e : batch) publisher_.Publish(&e, e.header().capture_timestamp_ns(), Publisher::kDroppable);
   };
   for (;;) {

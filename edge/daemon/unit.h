@@ -6,7 +6,9 @@
 //   // r.exit_code, r.summary (one line)
 //
 // Capture never waits for processing: when the frame queue (edge.yaml frame_queue) is full, the oldest waiting
-// frame is dropped and counted (frames_dropped). In idle mode frames are captured and counted, not processed.
+// frame is dropped and counted (frames_dropped); a source that is not live (FrameSource::live: a replay at fps 0,
+// the features-level synthetic source) waits for room instead, in the frame queue and before the network thread,
+// so it loses no frame. In idle mode frames are captured and counted, not processed.
 // Nothing here throws; the source's and the socket's failures end the run with a one-line reason.
 #pragma once
 

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,10 @@ struct Frame {
   std::vector<uint8_t> storage;      // the pixels, planes at plane_offset with plane_stride
   std::array<size_t, 3> plane_offset{};
   std::array<int, 3> plane_stride{};
+  // A features-level source (synthetic, level features) hands out ready features instead of pixels: then storage
+  // is empty, width/height/frame_index/exposure describe the frame the features came from, and the pipeline's
+  // processor is the pass-through ReadyFeaturesProcessor (edge/daemon/ready_features_processor.h).
+  std::optional<v1::FeatureFrame> features;
 
   int num_planes() const { return format == PixelFormat::kI420 ? 3 : format == PixelFormat::kNv12 ? 2 : 1; }
   FramePlane plane(int i) const;

@@ -66,7 +66,8 @@ std::unique_ptr<FrameSource> OpenFrameSource(const SourceConfig& config, std::st
       return MakePatternSource(config);
     case SourceKind::kSynthetic:
 #ifdef LIGHTCAP_EDGE_SYNTHETIC
-      return MakeSyntheticSource(config, why);
+      return config.level == SourceLevel::kFeatures ? MakeSyntheticFeaturesSource(config, why)
+                                                    : MakeSyntheticSource(config, why);
 #else
       *why = "source kind 'synthetic' is not in this build (it needs LIGHTCAP_BUILD_SIM=ON, a native build)";
       return nullptr;

@@ -25,6 +25,10 @@ namespace lightcap::edge {
 enum class SourceKind { kLibcamera, kV4l2, kFiles, kSynthetic, kPattern };
 const char* SourceKindName(SourceKind kind);  // "libcamera", "v4l2", "files", "synthetic", "pattern"
 
+// synthetic: what the source hands out. kImages: rendered frames for a detector; kFeatures: the simulator's own
+// FeatureFrames (Frame::features, no pixels), paced on the scenario's timeline (docs/edge.md "Frame sources").
+enum class SourceLevel { kImages, kFeatures };
+
 // edge.yaml `source:` (docs/edge.md); which fields apply depends on kind.
 struct SourceConfig {
   SourceKind kind = SourceKind::kLibcamera;
@@ -39,6 +43,9 @@ struct SourceConfig {
   uint64_t start_frame = 0;  // synthetic: first scenario frame index
   bool loop = false;         // files: start again at the end
   PixelFormat pixel_format = PixelFormat::kNv12;  // files, v4l2, pattern, synthetic: delivered format
+  SourceLevel level = SourceLevel::kImages;       // synthetic: rendered images or the simulator's features
+  double speed = 1.0;          // synthetic features: the scenario timeline runs this many times faster than the wall
+  int64_t time_origin_ns = 0;  // synthetic features: CLOCK_REALTIME ns when Timeline::start_ns is due (0 = at Start)
 };
 
 enum class SourceStatus {

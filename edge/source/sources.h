@@ -17,5 +17,7 @@ std::unique_ptr<FrameSource> MakeReplaySource(const SourceConfig& config);
 std::unique_ptr<FrameSource> MakePatternSource(const SourceConfig& config);
 // synthetic_source.cc (LIGHTCAP_BUILD_SIM only): one witness camera of a simulator scenario, rendered.
 std::unique_ptr<FrameSource> MakeSyntheticSource(const SourceConfig& config, std::string* why);
+// synthetic_features_source.cc (LIGHTCAP_BUILD_SIM only): one unit's FeatureFrames of a simulated scenario, paced.
+std::unique_ptr<FrameSource> MakeSyntheticFeaturesSource(const SourceConfig& config, std::string* why);
 
 }  // namespace lightcap::edge

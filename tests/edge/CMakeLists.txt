@@ -24,6 +24,17 @@ target_compile_definitions(edge_daemon_test PRIVATE
   LIGHTCAP_EDGE_BIN="$<TARGET_FILE:lightcap-edge>"
   LIGHTCAP_TEST_RECEIVER_BIN="$<TARGET_FILE:lightcap-test-receiver>"
   "LIGHTCAP_TEST_EMULATOR=\"${_lightcap_test_emulator}\"")
+# The features-level synthetic source (source.level: features): lightcap-edge streaming the simulator's
+# FeatureFrames on the scenario clock, against the test receiver (native builds with the simulator only).
+if(LIGHTCAP_BUILD_SIM AND TARGET lightcap_sim)
+  lightcap_add_test(edge_synthetic_features_test SOURCES synthetic_features_test.cc edge_process.cc
+                    DEPS lightcap::edge lightcap::sim LABELS edge)
+  add_dependencies(edge_synthetic_features_test lightcap-edge lightcap-test-receiver)
+  target_compile_definitions(edge_synthetic_features_test PRIVATE
+    LIGHTCAP_EDGE_BIN="$<TARGET_FILE:lightcap-edge>"
+    LIGHTCAP_TEST_RECEIVER_BIN="$<TARGET_FILE:lightcap-test-receiver>"
+    "LIGHTCAP_TEST_EMULATOR=\"${_lightcap_test_emulator}\"")
+endif()
 # The .deb: cpack -G DEB on this build, then dpkg-deb checks its name, architecture and contents.
 find_program(LIGHTCAP_DPKG_DEB dpkg-deb)
 if(LIGHTCAP_DPKG_DEB)

@@ -4,10 +4,13 @@
 // to a session log (common/wire/record_log.h: length + CRC32C per record, appended with write(2), so kill -9
 // loses no complete record), drops duplicates, keeps the receipt watermark per (unit, boot) — resumed from the
 // log after a restart — and sends Receipts. With --commands it sends a fixed list of commands after a unit's
-// first hello (tests/edge/edge_daemon_test.cc says which).
+// first hello (tests/edge/edge_daemon_test.cc says which); with --set-mode MODE[:N] one SetMode (idle, calibration,
+// tracking; pattern every Nth frame) after each unit's first hello; with --arrivals FILE it appends a line
+// "unit_id sequence arrival_ns" (CLOCK_REALTIME when received) for every message it records.
 //
 //   lightcap-test-receiver --log FILE --endpoint-file FILE [--bind tcp://127.0.0.1:*]
 //                          [--server-secret host.key --allow unit.pub ...] [--receipt-ms 20] [--commands]
+//                          [--set-mode tracking:5] [--arrivals FILE]
 #include <signal.h>
 #include <zmq.h>
 
@@ -159,6 +162,23 @@ void SendCommands(void* router, const std::string& identity, uint64_t* sequence,
   SendEnvelope(router, identity, &other, sequence, boot_id);
 }
 
+// --set-mode MODE[:N]: command 1, SetMode{MODE, pattern_every_nth_frame N}.
+void SendSetMode(void* router, const std::string& identity, const std::string& spec, uint64_t* sequence,
+                 uint64_t boot_id) {
+  const std::string name = spec.substr(0, spec.find(':'));
+  const uint32_t every_nth = spec.find(':') == std::string::npos ? 0u : std::stoul(spec.substr(spec.find(':') + 1));
+  const lightcap::v1::Mode mode = name == "idle"          ? lightcap::v1::MODE_IDLE
+                                  : name == "calibration" ? lightcap::v1::MODE_CALIBRATION
+                                  : name == "tracking"    ? lightcap::v1::MODE_TRACKING
+                                                          : lightcap::v1::MODE_UNSPECIFIED;
+  if (mode == lightcap::v1::MODE_UNSPECIFIED) Die("--set-mode: unknown mode '" + name + "'");
+  Envelope e;
+  e.mutable_command()->set_command_id(1);
+  e.mutable_command()->mutable_set_mode()->set_mode(mode);
+  e.mutable_command()->mutable_set_mode()->set_pattern_every_nth_frame(every_nth);
+  SendEnvelope(router, identity, &e, sequence, boot_id);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -166,6 +186,7 @@ int main(int argc, char** argv) {
   std::set<std::string> allowed;
   int receipt_ms = 20;
   bool commands = false;
+  std::string set_mode, arrivals_path;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const auto value = [&]() -> std::string {
@@ -186,6 +207,10 @@ int main(int argc, char** argv) {
       receipt_ms = std::stoi(value());
     else if (arg == "--commands")
       commands = true;
+    else if (arg == "--set-mode")
+      set_mode = value();
+    else if (arg == "--arrivals")
+      arrivals_path = value();
     else
       Die("unknown option " + arg);
   }
@@ -235,6 +260,11 @@ int main(int argc, char** argv) {
     std::filesystem::rename(tmp, endpoint_file);
   }
 
+  std::ofstream arrivals;
+  if (!arrivals_path.empty()) {
+    arrivals.open(arrivals_path, std::ios::app);
+    if (!arrivals) Die("cannot write " + arrivals_path);
+  }
   const uint64_t boot_id = wire::NewBootId();
   uint64_t sequence = 0, accepted = 0, duplicates = 0, malformed = 0;
   std::set<std::pair<std::string, uint64_t>> commanded;
@@ -253,6 +283,7 @@ int main(int argc, char** argv) {
       zmq_msg_close(&id);
       zmq_msg_init(&body);
       zmq_msg_recv(&body, router, 0);
+      const int64_t arrival_ns = wire::RealtimeNowNs();
       Envelope e;
       const wire::DecodeStatus status = wire::DecodeEnvelope(zmq_msg_data(&body), zmq_msg_size(&body), &e);
       if (status != wire::DecodeStatus::kOk) {
@@ -260,10 +291,15 @@ int main(int argc, char** argv) {
       } else if (receiver.Accept(e)) {
         ++accepted;
         if (!writer.Append(zmq_msg_data(&body), zmq_msg_size(&body), &why)) Die(why);
+        if (arrivals.is_open()) {
+          arrivals << e.header().unit_id() << ' ' << e.header().sequence() << ' ' << arrival_ns << '\n' << std::flush;
+        }
         Stream& s = receiver.StreamOf(e);
         s.identity = identity;
-        if (commands && e.has_hello() && commanded.insert({e.header().unit_id(), e.header().boot_id()}).second) {
-          SendCommands(router, identity, &sequence, boot_id);
+        if ((commands || !set_mode.empty()) && e.has_hello() &&
+            commanded.insert({e.header().unit_id(), e.header().boot_id()}).second) {
+          if (commands) SendCommands(router, identity, &sequence, boot_id);
+          if (!set_mode.empty()) SendSetMode(router, identity, set_mode, &sequence, boot_id);
         }
       } else {
         ++duplicates;
