@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages lightcap needs natively; does nothing when they are all present (idempotent).
 # Usage: scripts/deps.sh            (build + test + bench dependencies of the native build)
+#        scripts/deps.sh fuzz       (the same plus clang and libFuzzer, for scripts/fuzz.sh)
 set -euo pipefail
 
 packages=(
@@ -10,6 +11,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   chromium
 )
+if [[ "${1:-}" == "fuzz" ]]; then
+  packages+=(clang-14 libclang-rt-14-dev)  # libclang-rt-14-dev holds libclang_rt.fuzzer and the sanitizer runtimes
+fi
 
 missing=()
 for p in "${packages[@]}"; do
