@@ -6,4 +6,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
 scripts/npm-tools.sh build/npm-tools  # the export tests' glTF validator and three.js
+scripts/vusb.sh build/vusb  # libgphoto2's virtual camera for the probe camera tests (docs/capture.md "Tests")
 ctest --preset native "$@"
