@@ -19,10 +19,14 @@ lightcap_find(TinyGLTF DEBIAN libtinygltf-dev)
 set(export_sources export/spot_cone.cc export/export_scene.cc export/gltf_writer.cc export/usd_writer.cc
                    export/ies_writer.cc export/json_writer.cc)
 set(probe_sources probe/hdr_merge.cc)
+list(APPEND probe_sources probe/gphoto_camera.cc probe/probe_capture.cc probe/response_recovery.cc)
+lightcap_find(OpenCV DEBIAN libopencv-dev COMPONENTS photo)  # cv::createCalibrateDebevec
+set(serve_sources serve/ingest.cc serve/status.cc serve/server.cc serve/control_client.cc)
 lightcap_add_library(host
   SOURCES ${calib_sources} ${register_sources} ${report_sources} ${lights_sources} ${export_sources} ${probe_sources}
-  PUBLIC_DEPS lightcap::common Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs
-  PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
+          ${serve_sources}
+  PUBLIC_DEPS lightcap::common Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
+  PRIVATE_DEPS yaml-cpp cppzmq)
 lightcap_add_executable(lightcap
   SOURCES cli/main.cc cli/version_command.cc cli/check_command.cc cli/log_command.cc cli/simulate_command.cc
           cli/calibrate_command.cc cli/intrinsics_command.cc cli/register_command.cc cli/progress_line.cc
@@ -32,3 +36,6 @@ target_sources(lightcap PRIVATE cli/estimate_command.cc cli/compare_command.cc c
                                 cli/radiometric_command.cc)
 target_sources(lightcap PRIVATE cli/blobs_command.cc cli/export_command.cc)
 target_sources(lightcap PRIVATE cli/report_command.cc cli/run_command.cc)
+target_sources(lightcap PRIVATE cli/serve_command.cc cli/child_process.cc cli/demo_command.cc cli/replay_command.cc)
+target_link_libraries(lightcap_host PRIVATE PkgConfig::GPHOTO2 opencv_photo)  # host/probe: camera, response
+target_sources(lightcap PRIVATE cli/probe_command.cc)

@@ -76,7 +76,7 @@ SimulationSummary WriteSession(const Scenario& scenario, const SimulationOptions
   session::WriteSessionInfo(info, paths.SessionYaml());
   SaveStudio(HostStudio(scenario, generated.truth), paths.StudioYaml());
 
-  {
+  if (options.write_log) {
     // The whole log is made at once: fsync once at the end, not per 256 records.
     session::SessionLogWriter log(paths.FeaturesLog(), wire::FsyncPolicy{0, 0});
     for (const v1::SessionRecord& record : features.records) log.Append(record);

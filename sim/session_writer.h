@@ -27,6 +27,9 @@ struct SimulationOptions {
   session::SimulationLevel level = session::SimulationLevel::kFeatures;
   // Replace a non-empty output folder (its content is deleted first); otherwise such a folder is refused.
   bool replace_existing = false;
+  // Write log/features.lclog. False for a live session whose log the host records (`lightcap demo`: the edge
+  // units stream the witness and principal features and the host logs phases and probe captures itself).
+  bool write_log = true;
 };
 
 // Progress of the long part (rendering at images level): `done` of `total` items of `stage`.

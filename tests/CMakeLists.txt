@@ -11,6 +11,9 @@ endif()
 if(LIGHTCAP_BUILD_HOST AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/host/CMakeLists.txt")
   add_subdirectory(host)
 endif()
+if(LIGHTCAP_BUILD_HOST AND LIGHTCAP_BUILD_SIM AND LIGHTCAP_BUILD_EDGE)
+  add_subdirectory(e2e)
+endif()
 # The layering check as a test too, so that ctest reports it by name.
 add_test(NAME layering.edge_common_sim_never_include_host
          COMMAND "${CMAKE_COMMAND}" -DLIGHTCAP_SOURCE_DIR=${PROJECT_SOURCE_DIR} -P "${PROJECT_SOURCE_DIR}/cmake/check_layering.cmake")

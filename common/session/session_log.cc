@@ -32,6 +32,26 @@ void SessionLogWriter::Append(const v1::SessionRecord& record) {
   if (!writer_.Append(buffer_, &why)) throw InputError(path_.string() + ": " + why);
 }
 
+void SessionLogWriter::AppendSerialized(const std::string& record_bytes) {
+  std::string why;
+  if (!writer_.Append(record_bytes, &why)) throw InputError(path_.string() + ": " + why);
+}
+
+void SessionLogWriter::StageSerialized(const std::string& record_bytes) {
+  std::string why;
+  if (!writer_.Stage(record_bytes.data(), record_bytes.size(), &why)) throw InputError(path_.string() + ": " + why);
+}
+
+void SessionLogWriter::Flush() {
+  std::string why;
+  if (!writer_.Flush(&why)) throw InputError(path_.string() + ": " + why);
+}
+
+void SessionLogWriter::Sync() {
+  std::string why;
+  if (!writer_.Sync(&why)) throw InputError(path_.string() + ": " + why);
+}
+
 void SessionLogWriter::Close() {
   std::string why;
   if (writer_.is_open() && !writer_.Sync(&why)) throw InputError(path_.string() + ": " + why);

@@ -30,6 +30,15 @@ class SessionLogWriter {
   explicit SessionLogWriter(const std::filesystem::path& path, wire::FsyncPolicy policy = {});
   // Serializes and appends one record; InputError on an I/O error.
   void Append(const v1::SessionRecord& record);
+  // Appends one already serialized SessionRecord (the live host frames a received Envelope's bytes without
+  // parsing them again); InputError on an I/O error.
+  void AppendSerialized(const std::string& record_bytes);
+  // Batching for the live host: Stage() frames a serialized record (no I/O), Flush() writes every staged record
+  // with one write(2). InputError on an I/O error.
+  void StageSerialized(const std::string& record_bytes);
+  void Flush();
+  // fsync now; InputError on failure.
+  void Sync();
   // fsyncs and closes; InputError on failure. The destructor closes without checking.
   void Close();
   uint64_t records_written() const { return writer_.records_written(); }

@@ -105,8 +105,8 @@ std::optional<StudioProblem> CameraProblem(const Studio& studio, std::size_t ind
     if (std::string why; !IsValidPose(*cam.T_world_cam, &why)) return Problem(base + ".T_world_cam", why);
   }
   if (!cam.unit_id.empty()) {
-    if (cam.role != CameraRole::kWitness) {
-      return Problem(base + ".unit_id", "only witness cameras are streamed by an edge unit");
+    if (cam.role == CameraRole::kProbe) {
+      return Problem(base + ".unit_id", "only witness and principal cameras are streamed by an edge unit");
     }
     if (std::string why = IdProblem(cam.unit_id); !why.empty()) return Problem(base + ".unit_id", why);
   }

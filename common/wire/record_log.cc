@@ -113,7 +113,7 @@ bool RecordWriter::Open(const std::filesystem::path& path, FsyncPolicy policy, s
   return true;
 }
 
-bool RecordWriter::Append(const void* data, size_t size, std::string* why) {
+bool RecordWriter::Stage(const void* data, size_t size, std::string* why) {
   if (fd_ < 0) {
     if (why != nullptr) *why = "session log is not open";
     return false;
@@ -122,21 +122,36 @@ bool RecordWriter::Append(const void* data, size_t size, std::string* why) {
     if (why != nullptr) *why = "record of " + std::to_string(size) + " bytes exceeds the session log limit";
     return false;
   }
-  buffer_.resize(8 + size);
-  PutU32(static_cast<uint32_t>(size), buffer_.data());
-  PutU32(Crc32c(data, size), buffer_.data() + 4);
-  std::memcpy(buffer_.data() + 8, data, size);
-  if (!WriteAll(fd_, buffer_.data(), buffer_.size())) {
+  const size_t at = buffer_.size();
+  buffer_.resize(at + 8 + size);
+  PutU32(static_cast<uint32_t>(size), buffer_.data() + at);
+  PutU32(Crc32c(data, size), buffer_.data() + at + 4);
+  std::memcpy(buffer_.data() + at + 8, data, size);
+  ++staged_records_;
+  return true;
+}
+
+bool RecordWriter::Flush(std::string* why) {
+  if (staged_records_ == 0) return true;
+  const bool written = WriteAll(fd_, buffer_.data(), buffer_.size());
+  buffer_.clear();
+  const uint32_t n = staged_records_;
+  staged_records_ = 0;
+  if (!written) {
     if (why != nullptr) *why = std::string("session log write failed: ") + std::strerror(errno);
     return false;
   }
-  ++records_written_;
-  ++unsynced_records_;
+  records_written_ += n;
+  unsynced_records_ += n;
   const bool by_count = policy_.every_records > 0 && unsynced_records_ >= policy_.every_records;
   const bool by_time =
       policy_.every_ms > 0 && MonotonicNs() - last_sync_ns_ >= int64_t{policy_.every_ms} * 1000000;
   if (by_count || by_time) return Sync(why);
   return true;
+}
+
+bool RecordWriter::Append(const void* data, size_t size, std::string* why) {
+  return Stage(data, size, why) && Flush(why);
 }
 
 bool RecordWriter::Sync(std::string* why) {
@@ -152,6 +167,8 @@ bool RecordWriter::Sync(std::string* why) {
 
 void RecordWriter::Close() {
   if (fd_ >= 0) {
+    std::string ignored;
+    (void)Flush(&ignored);  // staged records are not dropped by a close
     ::fdatasync(fd_);
     ::close(fd_);
     fd_ = -1;

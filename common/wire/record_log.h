@@ -46,7 +46,11 @@ class RecordWriter {
   // False with *why set when the file cannot be opened or is not a lightcap log.
   [[nodiscard]] bool Open(const std::filesystem::path& path, FsyncPolicy policy, std::string* why,
                           uint64_t* records_found = nullptr, uint64_t* torn_bytes_dropped = nullptr);
-  // Appends one record (one write(2) of header+payload). False with *why on an I/O error.
+  // Frames one record into the pending batch (no I/O); Flush() writes the batch with one write(2). A record is
+  // complete on disk — kill -9 safe — once the Flush() that wrote it returned.
+  [[nodiscard]] bool Stage(const void* data, size_t size, std::string* why);
+  [[nodiscard]] bool Flush(std::string* why);
+  // Appends one record (Stage + Flush: one write(2) of header+payload). False with *why on an I/O error.
   [[nodiscard]] bool Append(const void* data, size_t size, std::string* why);
   [[nodiscard]] bool Append(const std::string& payload, std::string* why) {
     return Append(payload.data(), payload.size(), why);
@@ -62,6 +66,7 @@ class RecordWriter {
   FsyncPolicy policy_;
   uint64_t records_written_ = 0;
   uint32_t unsynced_records_ = 0;
+  uint32_t staged_records_ = 0;
   int64_t last_sync_ns_ = 0;
   std::string buffer_;
 };

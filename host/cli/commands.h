@@ -26,5 +26,9 @@ void RegisterBlobsCommand(CLI::App& app, CommandAction* action);
 void RegisterExportCommand(CLI::App& app, CommandAction* action);
 void RegisterReportCommand(CLI::App& app, CommandAction* action);
 void RegisterRunCommand(CLI::App& app, CommandAction* action);
+void RegisterProbeCommand(CLI::App& app, CommandAction* action);
+void RegisterServeCommand(CLI::App& app, CommandAction* action);  // serve and ctl
+void RegisterDemoCommand(CLI::App& app, CommandAction* action);
+void RegisterReplayCommand(CLI::App& app, CommandAction* action);
 
 }  // namespace lightcap::cli

@@ -26,6 +26,10 @@ int main(int argc, char** argv) {
   lightcap::cli::RegisterExportCommand(app, &action);
   lightcap::cli::RegisterReportCommand(app, &action);
   lightcap::cli::RegisterRunCommand(app, &action);
+  lightcap::cli::RegisterProbeCommand(app, &action);
+  lightcap::cli::RegisterServeCommand(app, &action);
+  lightcap::cli::RegisterDemoCommand(app, &action);
+  lightcap::cli::RegisterReplayCommand(app, &action);
   bool known = argc < 2 || argv[1][0] == '-';
   for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->get_name() == argv[1];
   if (!known) {

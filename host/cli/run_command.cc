@@ -1,7 +1,4 @@
 // lightcap run: the offline pipeline of a recorded (or simulated) session, stage by stage (docs/cli.md).
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +9,7 @@
 #include "common/base/error.h"
 #include "common/session/probe_files.h"
 #include "common/session/session_folder.h"
+#include "host/cli/child_process.h"
 #include "host/cli/commands.h"
 
 namespace lightcap::cli {
@@ -21,29 +19,12 @@ struct RunArgs {
   std::string session;
 };
 
-// Runs this executable with `args` (a child process, its output passed through); its exit code.
-int RunStage(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  static char self_name[] = "lightcap";
-  argv.push_back(self_name);
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  std::fflush(stdout);
-  std::fflush(stderr);
-  const pid_t pid = ::fork();
-  if (pid < 0) throw InputError("lightcap run: cannot start a stage (fork failed)");
-  if (pid == 0) {
-    ::execv("/proc/self/exe", argv.data());
-    std::fprintf(stderr, "lightcap run: cannot run /proc/self/exe\n");
-    ::_exit(127);
-  }
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-}
+int Run(const RunArgs& args) { return RunOfflinePipeline(args.session, false); }
 
-int Run(const RunArgs& args) {
+}  // namespace
+
+int RunOfflinePipeline(const std::string& session, bool compare) {
+  const RunArgs args{session};
   const session::SessionPaths paths(args.session);
   if (!std::filesystem::exists(paths.SessionYaml()))
     throw InputError(paths.SessionYaml().string() + ": not a session folder (no session.yaml)");
@@ -58,14 +39,15 @@ int Run(const RunArgs& args) {
       images = images || !c.hdr_file.empty() || !c.brackets.empty();
   if (images) stages.push_back({"blobs", args.session});
   stages.push_back({"estimate", args.session});
+  if (compare && std::filesystem::exists(paths.TruthYaml())) stages.push_back({"compare", args.session});
   stages.push_back({"export", args.session});
   stages.push_back({"report", args.session});
   int worst = 0;
   for (const std::vector<std::string>& stage : stages) {
     std::printf("== lightcap %s\n", stage[0].c_str());
-    const int code = RunStage(stage);
-    // estimate and export exit 1 when some light is not ok: the others are still good, the run goes on.
-    const bool partial = code == 1 && (stage[0] == "estimate" || stage[0] == "export");
+    const int code = RunSelf(stage);
+    // estimate, compare and export exit 1 when some light is not ok: the others are still good, the run goes on.
+    const bool partial = code == 1 && (stage[0] == "estimate" || stage[0] == "export" || stage[0] == "compare");
     if (code != 0 && !partial) {
       std::fprintf(stderr, "lightcap run: stopped: lightcap %s exited with %d\n", stage[0].c_str(), code);
       return code == 1 ? 1 : 2;
@@ -75,8 +57,6 @@ int Run(const RunArgs& args) {
   std::printf("== done: %s\n", paths.OutDir().string().c_str());
   return worst;
 }
-
-}  // namespace
 
 void RegisterRunCommand(CLI::App& app, CommandAction* action) {
   CLI::App* cmd = app.add_subcommand(

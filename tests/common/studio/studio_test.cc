@@ -190,7 +190,7 @@ TEST(StudioTest, EachRuleNamesItsField) {
 
   s = SmallStudio();
   s.cameras[1].unit_id = "edge-p";
-  EXPECT_EQ(ProblemOf(s), "cameras[1].unit_id: only witness cameras are streamed by an edge unit");
+  EXPECT_EQ(ProblemOf(s), "cameras[1].unit_id: only witness and principal cameras are streamed by an edge unit");
 
   s = SmallStudio();
   s.cameras[0].intrinsics.params.pop_back();

@@ -1,0 +1,289 @@
+// lightcap serve with real lightcap-edge processes over tcp://127.0.0.1 (issue 8, "Reliability tests"): zero loss
+// at 8 units × 60 fps, kill -9 of the host and restart, a restarted unit, a refused key, phases and captures.
+//
+// "No loss" is checked exactly: every unit prints how many messages it produced (hello, heartbeats, acks,
+// features); the session log must hold each of that unit run's sequences 1..N exactly once.
+#include <signal.h>
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "common/session/session_log.h"
+#include "common/wire/envelope.h"
+#include "tests/edge/edge_process.h"
+#include "tests/testing/test_support.h"
+
+namespace lightcap {
+namespace {
+
+using edge::testing::Process;
+using namespace std::chrono_literals;
+
+const std::string kCli = LIGHTCAP_CLI_PATH;
+
+class ServeTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = lightcap::testing::ScratchDir(); }
+
+  // A studio with `n` witness units u0..u{n-1}, keys in dir_, plus an unlisted key "stranger".
+  void MakeStudio(int n) {
+    edge::testing::WriteKeypair(dir_, "host");
+    edge::testing::WriteKeypair(dir_, "stranger");
+    std::string yaml = "format: lightcap.studio/1\nname: test\n"
+                       "pattern: {kind: asymmetric_circles, rows: 11, cols: 4, spacing_m: 0.1, circle_diameter_m: 0.07}\n"
+                       "cameras:\n";
+    for (int i = 0; i < n; ++i) {
+      const std::string u = "u" + std::to_string(i);
+      edge::testing::WriteKeypair(dir_, u);
+      std::ifstream in(dir_ / (u + ".pub"));
+      std::string key;
+      in >> key;
+      yaml += "  - id: w" + std::to_string(i) + "\n    role: witness\n    unit_id: " + u +
+              "\n    curve_public_key: \"" + key +
+              "\"\n    intrinsics: {model: pinhole_brown_conrady, image_width: 320, image_height: 240}\n";
+    }
+    std::ofstream(dir_ / "studio.yaml") << yaml;
+  }
+
+  std::unique_ptr<Process> StartServe(const std::string& bind, const std::vector<std::string>& extra = {},
+                                      int run = 0) {
+    std::filesystem::remove(session() / "serve.json");
+    std::vector<std::string> args{"serve", "--session", session().string(), "--studio", (dir_ / "studio.yaml").string(),
+                                  "--key", (dir_ / "host.key").string(), "--bind", bind, "--status-interval", "0"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto p = std::make_unique<Process>(kCli, args, dir_ / ("serve" + std::to_string(run) + ".out"));
+    for (int i = 0; i < 500 && !std::filesystem::exists(session() / "serve.json"); ++i) std::this_thread::sleep_for(10ms);
+    EXPECT_TRUE(std::filesystem::exists(session() / "serve.json")) << p->Output();
+    std::ifstream in(session() / "serve.json");
+    endpoint_ = nlohmann::json::parse(in)["data_endpoint"].get<std::string>();
+    return p;
+  }
+
+  std::unique_ptr<Process> StartUnit(const std::string& unit, const std::string& key, int fps, int run = 0) {
+    const std::filesystem::path config = dir_ / (unit + "_" + std::to_string(run) + ".yaml");
+    std::ofstream(config) << "format: lightcap.edge/1\nunit_id: " << unit << "\ncamera_id: w" << unit.substr(1)
+                          << "\nmode: idle\nsource: {kind: pattern, width: 320, height: 240, fps: " << fps
+                          << "}\nhost:\n  endpoint: " << endpoint_ << "\n  curve:\n" << edge::testing::CurveYaml(key, "host")
+                          << "delivery: {drain_timeout_s: 5}\n";
+    return std::make_unique<Process>(edge::testing::EdgeBinary(), std::vector<std::string>{"--config", config.string()},
+                                     dir_ / (unit + "_" + std::to_string(run) + ".out"));
+  }
+
+  std::string Ctl(const std::string& args) {
+    const testing::CommandResult r = testing::RunCommand(kCli + " ctl " + session().string() + " " + args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.out;
+  }
+
+  // Stops the unit with SIGTERM (it drains) and returns the number of messages it produced.
+  static uint64_t StopUnit(Process& unit) {
+    unit.Signal(SIGTERM);
+    const std::optional<int> code = unit.Wait(20s);
+    EXPECT_EQ(code, 0) << unit.Output();
+    std::smatch m;
+    const std::string out = unit.Output();
+    EXPECT_TRUE(std::regex_search(out, m, std::regex("messages (\\d+) produced, (\\d+) dropped"))) << out;
+    EXPECT_EQ(m.size() > 2 ? m[2].str() : "", "0") << out;
+    return m.size() > 1 ? std::stoull(m[1].str()) : 0;
+  }
+
+  void StopServe(Process& serve) {
+    Ctl("stop");
+    EXPECT_EQ(serve.Wait(20s), 0) << serve.Output();
+  }
+
+  std::vector<v1::SessionRecord> Log() const {
+    session::SessionLogReader reader(std::vector<std::filesystem::path>{session() / "log/features.lclog"});
+    std::vector<v1::SessionRecord> records;
+    v1::SessionRecord r;
+    while (reader.Next(&r)) records.push_back(r);
+    EXPECT_EQ(reader.corrupt_records(), 0u);
+    EXPECT_EQ(reader.undecodable(), 0u);
+    return records;
+  }
+
+  // Per (unit, boot): every sequence in the log, in log order.
+  static std::map<std::pair<std::string, uint64_t>, std::vector<uint64_t>> Runs(const std::vector<v1::SessionRecord>& log) {
+    std::map<std::pair<std::string, uint64_t>, std::vector<uint64_t>> runs;
+    for (const v1::SessionRecord& r : log)
+      if (r.has_envelope())
+        runs[{r.envelope().header().unit_id(), r.envelope().header().boot_id()}].push_back(r.envelope().header().sequence());
+    return runs;
+  }
+
+  // The run's sequences are exactly 1..n, each once.
+  static void ExpectExactly(std::vector<uint64_t> seqs, uint64_t n, const std::string& what) {
+    std::sort(seqs.begin(), seqs.end());
+    EXPECT_EQ(seqs.size(), n) << what << ": records (duplicates or losses)";
+    EXPECT_EQ(std::adjacent_find(seqs.begin(), seqs.end()), seqs.end()) << what << ": a duplicate was recorded";
+    EXPECT_EQ(seqs.empty() ? 0 : seqs.back(), n) << what;
+    std::set<uint64_t> distinct(seqs.begin(), seqs.end());
+    EXPECT_EQ(distinct.size(), n) << what << ": " << (n - distinct.size()) << " sequences lost";
+  }
+
+  nlohmann::json Status() {
+    return nlohmann::json::parse(Ctl("status --json"));
+  }
+
+  std::filesystem::path session() const { return dir_ / "session"; }
+  std::filesystem::path dir_;
+  std::string endpoint_;
+};
+
+TEST_F(ServeTest, EightUnitsAt60FpsLoseNothing) {
+  MakeStudio(8);
+  auto serve = StartServe("tcp://127.0.0.1:*", {"--phase", "probing"});
+  std::vector<std::unique_ptr<Process>> units;
+  for (int i = 0; i < 8; ++i) units.push_back(StartUnit("u" + std::to_string(i), "u" + std::to_string(i), 60));
+  std::this_thread::sleep_for(6s);
+  const nlohmann::json live = Status();
+  EXPECT_EQ(live["units_live"], 8) << live.dump(2);
+  std::map<std::string, uint64_t> produced;
+  for (int i = 0; i < 8; ++i) produced["u" + std::to_string(i)] = StopUnit(*units[i]);
+  StopServe(*serve);
+  const std::vector<v1::SessionRecord> log = Log();
+  const auto runs = Runs(log);
+  ASSERT_EQ(runs.size(), 8u);
+  for (const auto& [key, seqs] : runs) ExpectExactly(seqs, produced[key.first], key.first);
+  // And the rate held: each unit's FeatureFrames span their capture times at ≥ 95 % of 60 fps (the pattern source
+  // paces itself; frame_info costs nothing), over ≥ 4 s of the 6 s (start-up and the first hello take the rest).
+  std::map<std::string, std::vector<int64_t>> times;
+  for (const v1::SessionRecord& r : log)
+    if (r.has_envelope() && r.envelope().has_features())
+      times[r.envelope().header().unit_id()].push_back(r.envelope().header().capture_timestamp_ns());
+  ASSERT_EQ(times.size(), 8u);
+  for (const auto& [unit, t] : times) {
+    const double span_s = static_cast<double>(t.back() - t.front()) * 1e-9;
+    EXPECT_GE(span_s, 4.0) << unit;
+    EXPECT_GE(static_cast<double>(t.size() - 1) / span_s, 57.0) << unit << ": " << t.size() << " frames in " << span_s << " s";
+  }
+}
+
+TEST_F(ServeTest, HostKilledAndRestartedLosesNoCompleteRecord) {
+  MakeStudio(3);
+  auto serve = StartServe("tcp://127.0.0.1:*", {"--phase", "probing"});
+  const std::string bind = endpoint_;  // the restarted host binds the same port
+  std::vector<std::unique_ptr<Process>> units;
+  for (int i = 0; i < 3; ++i) units.push_back(StartUnit("u" + std::to_string(i), "u" + std::to_string(i), 60));
+  std::this_thread::sleep_for(2s);
+  serve->Signal(SIGKILL);
+  serve->Wait(5s);
+  std::this_thread::sleep_for(1s);  // the units keep producing into their resend buffers
+  auto restarted = StartServe(bind, {}, 1);
+  std::this_thread::sleep_for(2s);
+  std::map<std::string, uint64_t> produced;
+  for (int i = 0; i < 3; ++i) produced["u" + std::to_string(i)] = StopUnit(*units[i]);
+  StopServe(*restarted);
+  EXPECT_NE(restarted->Output().find("serve: resumed"), std::string::npos) << restarted->Output();
+  const auto runs = Runs(Log());
+  ASSERT_EQ(runs.size(), 3u);
+  for (const auto& [key, seqs] : runs) ExpectExactly(seqs, produced[key.first], key.first);
+  // The resumed host kept the phase the log left running.
+  EXPECT_NE(restarted->Output().find("phase probing"), std::string::npos) << restarted->Output();
+}
+
+TEST_F(ServeTest, RestartedUnitReconnectsWithinASecondAndTheGapIsReported) {
+  MakeStudio(2);
+  auto serve = StartServe("tcp://127.0.0.1:*", {"--phase", "probing"});
+  auto u0 = StartUnit("u0", "u0", 30);
+  auto u1 = StartUnit("u1", "u1", 30);
+  std::this_thread::sleep_for(2s);
+  u0->Signal(SIGKILL);
+  u0->Wait(5s);
+  const int64_t restart_ns = wire::RealtimeNowNs();
+  auto u0b = StartUnit("u0", "u0", 30, 1);
+  std::this_thread::sleep_for(2s);
+  const nlohmann::json status = Status();
+  StopUnit(*u0b);
+  StopUnit(*u1);
+  StopServe(*serve);
+  const std::vector<v1::SessionRecord> log = Log();
+  const auto runs = Runs(log);
+  int u0_runs = 0;
+  for (const auto& [key, seqs] : runs) u0_runs += key.first == "u0";
+  EXPECT_EQ(u0_runs, 2);
+  // The new run's hello reached the host's log within 1 s of the process start (reconnect + handshake).
+  int64_t hello_ns = 0;
+  for (const v1::SessionRecord& r : log)
+    if (r.has_envelope() && r.envelope().has_hello() && r.envelope().header().unit_id() == "u0" &&
+        r.host_timestamp_ns() > restart_ns && hello_ns == 0)
+      hello_ns = r.host_timestamp_ns();
+  ASSERT_NE(hello_ns, 0);
+  EXPECT_LT(hello_ns - restart_ns, 1'000'000'000) << "reconnect took " << (hello_ns - restart_ns) * 1e-9 << " s";
+  // The status reports the restart and the time without the unit.
+  nlohmann::json u0_status;
+  for (const nlohmann::json& u : status["units"]) if (u["unit_id"] == "u0") u0_status = u;
+  EXPECT_EQ(u0_status["restarts"], 1) << status.dump(2);
+  ASSERT_TRUE(u0_status.contains("last_restart_gap_s")) << status.dump(2);
+  EXPECT_GT(u0_status["last_restart_gap_s"].get<double>(), 0.0);
+  EXPECT_LT(u0_status["last_restart_gap_s"].get<double>(), 2.0);
+}
+
+TEST_F(ServeTest, AUnitWithAWrongKeyIsRefused) {
+  MakeStudio(1);
+  auto serve = StartServe("tcp://127.0.0.1:*", {"--phase", "probing"});
+  auto good = StartUnit("u0", "u0", 30);
+  auto stranger = StartUnit("u1", "stranger", 30);  // claims no studio unit's key
+  std::this_thread::sleep_for(2s);
+  const nlohmann::json status = Status();
+  StopUnit(*good);
+  stranger->Signal(SIGTERM);
+  stranger->Wait(20s);
+  StopServe(*serve);
+  EXPECT_GE(status["zap_refused"].get<uint64_t>(), 1u) << status.dump(2);
+  EXPECT_NE(stranger->Output().find("handshake failures"), std::string::npos);
+  EXPECT_EQ(stranger->Output().find("handshake failures 0"), std::string::npos) << stranger->Output();
+  for (const v1::SessionRecord& r : Log())
+    if (r.has_envelope()) EXPECT_EQ(r.envelope().header().unit_id(), "u0");
+  EXPECT_NE(serve->Output().find("not in the studio's allow-list"), std::string::npos) << serve->Output();
+}
+
+TEST_F(ServeTest, PhasesDriveTheUnitsAndEndAfterTheirLastFrame) {
+  MakeStudio(2);
+  auto serve = StartServe("tcp://127.0.0.1:*");  // no phase: units are told to idle
+  auto u0 = StartUnit("u0", "u0", 30);
+  auto u1 = StartUnit("u1", "u1", 30);
+  std::this_thread::sleep_for(1500ms);
+  EXPECT_NE(Ctl("phase calibration begin"), "");
+  std::this_thread::sleep_for(1500ms);
+  const int64_t capture_ns = wire::RealtimeNowNs();
+  Ctl("capture --index 0 --time " + std::to_string(capture_ns) + " --file probes/probe_0000.hdr");
+  std::this_thread::sleep_for(2s);  // the capture's ±0.5 s window is evaluated 1.5 s after the mark
+  const nlohmann::json end = nlohmann::json::parse(Ctl("phase calibration end"));
+  EXPECT_EQ(end["units_synced"], 2) << end.dump();
+  std::this_thread::sleep_for(1s);
+  const nlohmann::json status = Status();
+  StopUnit(*u0);
+  StopUnit(*u1);
+  StopServe(*serve);
+  // Log order: features only between the phase records; none before (idle) or after (idle again).
+  int state = 0;  // 0 before begin, 1 inside, 2 after end
+  int inside = 0, outside = 0, captures = 0;
+  for (const v1::SessionRecord& r : Log()) {
+    if (r.has_phase()) state = r.phase().begin() ? 1 : 2;
+    if (r.has_probe_capture()) {
+      ++captures;
+      EXPECT_EQ(r.probe_capture().capture_timestamp_ns(), capture_ns);
+      EXPECT_EQ(r.probe_capture().image_files(0), "probes/probe_0000.hdr");
+    }
+    if (r.has_envelope() && r.envelope().has_features()) (state == 1 ? inside : outside)++;
+  }
+  EXPECT_EQ(state, 2);
+  EXPECT_EQ(captures, 1);
+  EXPECT_EQ(outside, 0);
+  EXPECT_GE(inside, 2 * 30 * 3);  // ≥ 3 s of calibration mode at 30 fps
+  ASSERT_EQ(status["captures"].size(), 1u);
+  EXPECT_TRUE(status["captures"][0]["evaluated"].get<bool>()) << status.dump(2);
+  // Both units streamed frames (the pattern source has no markers, so "the rig in 0 units" — and said so).
+  EXPECT_NE(status["captures"][0]["verdict"].get<std::string>().find("WARNING"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace lightcap
