@@ -6,12 +6,13 @@ set(camera_sources camera/camera_model.cc camera/kannala_brandt.cc camera/pinhol
 set(studio_sources studio/studio.cc studio/studio_yaml.cc)
 set(io_sources io/text_file.cc io/yaml_reader.cc io/calibration_file.cc)
 set(wire_sources wire/envelope.cc wire/record_log.cc)
+set(image_sources image/yuv.cc)
 set(session_sources session/yaml_fields.cc session/session_folder.cc session/session_log.cc session/probe_files.cc session/truth.cc
     session/handeye_files.cc session/response_file.cc)
 set(pattern_sources pattern/pattern_detector.cc pattern/circle_grid_detector.cc pattern/chessboard_detector.cc)
 
 lightcap_add_library(common
   SOURCES ${base_sources} ${geometry_sources} ${camera_sources} ${studio_sources} ${io_sources} ${wire_sources}
-          ${session_sources} ${pattern_sources}
+          ${session_sources} ${pattern_sources} ${image_sources}
   PUBLIC_DEPS lightcap::proto Eigen3::Eigen opencv_core opencv_imgproc opencv_features2d opencv_calib3d
   PRIVATE_DEPS yaml-cpp)

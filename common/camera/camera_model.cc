@@ -77,4 +77,18 @@ UnprojectStatus Unproject(const CameraIntrinsics& camera, const Eigen::Vector2d&
       camera.model);
 }
 
+CameraIntrinsics DownscaledIntrinsics(const CameraIntrinsics& camera, int factor) {
+  CameraIntrinsics c = camera;
+  const double f = static_cast<double>(factor);
+  c.width = camera.width / factor;
+  c.height = camera.height / factor;
+  if (c.params.size() >= 4) {
+    c.params[0] /= f;
+    c.params[1] /= f;
+    c.params[2] = (camera.params[2] + 0.5) / f - 0.5;
+    c.params[3] = (camera.params[3] + 0.5) / f - 0.5;
+  }
+  return c;
+}
+
 }  // namespace lightcap

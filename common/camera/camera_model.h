@@ -38,6 +38,11 @@ struct CameraIntrinsics {
 // add the file and field (InputError).
 bool ValidateIntrinsics(const CameraIntrinsics& camera, std::string* why);
 
+// The same lens on a sensor read out `factor` times smaller (binning, a preview size): width and height divided,
+// fx, fy divided, pixel centres kept (c' = (c + 0.5)/factor − 0.5); the distortion terms act on normalised
+// coordinates and stay. Both models keep fx fy cx cy first. factor ≥ 1.
+CameraIntrinsics DownscaledIntrinsics(const CameraIntrinsics& camera, int factor);
+
 // Projects p_cam (camera frame) to a pixel with the camera's model (one std::visit); nullopt outside the
 // model's domain (see the model's header) or when params has the wrong size.
 std::optional<Eigen::Vector2d> Project(const CameraIntrinsics& camera, const Eigen::Vector3d& p_cam);

@@ -23,27 +23,7 @@ const char* FormatName(PixelFormat format) {
   return "unknown";
 }
 
-uint8_t ToByte(double v) { return static_cast<uint8_t>(std::clamp(std::floor(v + 0.5), 0.0, 255.0)); }
-
 }  // namespace
-
-const char* YuvMatrixName(YuvMatrix matrix) {
-  switch (matrix) {
-    case YuvMatrix::kBt601Limited: return "bt601_limited";
-    case YuvMatrix::kBt709Limited: return "bt709_limited";
-    case YuvMatrix::kBt601Full: return "bt601_full";
-  }
-  return "unknown";
-}
-
-YuvCoefficients CoefficientsOf(YuvMatrix matrix) {
-  switch (matrix) {
-    case YuvMatrix::kBt601Limited: return {0.299, 0.114, 219.0, 16.0, 224.0};
-    case YuvMatrix::kBt709Limited: return {0.2126, 0.0722, 219.0, 16.0, 224.0};
-    case YuvMatrix::kBt601Full: return {0.299, 0.114, 255.0, 0.0, 255.0};
-  }
-  return {0.299, 0.114, 219.0, 16.0, 224.0};
-}
 
 bool CheckFrameView(const FrameView& f, std::string* why) {
   const std::string what = std::string(FormatName(f.format)) + " frame: ";
@@ -104,36 +84,9 @@ bool MakeFrameView(PixelFormat format, const uint8_t* data, std::size_t size, in
 }
 
 void ConvertBgrToNv12(const FrameView& bgr, YuvMatrix matrix, uint8_t* nv12) {
-  // The arithmetic (and its order) of sim::BgrToNv12, so that both give the same bytes.
-  const YuvCoefficients c = CoefficientsOf(matrix);
-  const double kg = 1.0 - c.kr - c.kb;
-  const double ys = c.y_scale / 255.0, cs = c.c_scale / 255.0;
-  const double cb_k = cs / (2.0 * (1.0 - c.kb)), cr_k = cs / (2.0 * (1.0 - c.kr));
-  const int width = bgr.width;
-  uint8_t* uv = nv12 + static_cast<std::size_t>(width) * bgr.height;
-  for (int j = 0; j < bgr.height; j += 2) {
-    const uint8_t* r0 = bgr.plane[0] + bgr.stride[0] * j;
-    const uint8_t* r1 = r0 + bgr.stride[0];
-    uint8_t* y0 = nv12 + static_cast<std::size_t>(j) * width;
-    uint8_t* y1 = y0 + width;
-    uint8_t* uv_row = uv + static_cast<std::size_t>(j / 2) * width;
-    for (int i = 0; i < width; i += 2) {
-      double sb = 0, sg = 0, sr = 0;
-      for (int d = 0; d < 2; ++d) {
-        const uint8_t* p0 = r0 + 3 * (i + d);
-        const uint8_t* p1 = r1 + 3 * (i + d);
-        y0[i + d] = ToByte(c.y_offset + ys * (c.kr * p0[2] + kg * p0[1] + c.kb * p0[0]));
-        y1[i + d] = ToByte(c.y_offset + ys * (c.kr * p1[2] + kg * p1[1] + c.kb * p1[0]));
-        sb += p0[0] + p1[0];
-        sg += p0[1] + p1[1];
-        sr += p0[2] + p1[2];
-      }
-      sb *= 0.25, sg *= 0.25, sr *= 0.25;
-      const double luma = c.kr * sr + kg * sg + c.kb * sb;
-      uv_row[i] = ToByte(128.0 + cb_k * (sb - luma));
-      uv_row[i + 1] = ToByte(128.0 + cr_k * (sr - luma));
-    }
-  }
+  const std::size_t w = static_cast<std::size_t>(bgr.width);
+  uint8_t* uv = nv12 + w * static_cast<std::size_t>(bgr.height);
+  BgrToYuv420(bgr.plane[0], bgr.stride[0], bgr.width, bgr.height, matrix, nv12, w, uv, uv + 1, w, 2);
 }
 
 }  // namespace lightcap::edge

@@ -13,27 +13,16 @@
 #include <cstdint>
 #include <string>
 
+#include "common/image/yuv.h"
 #include "edge/source/frame.h"  // PixelFormat (shared with the frame sources)
 
 namespace lightcap::edge {
 
-// The Y'CbCr encoding of a YUV frame: the same matrices and ranges as the simulator's sim::YuvMatrix
-// (sim/render/yuv.h), which the edge cannot include. With Kr, Kb of the standard and R', G', B', Y' in [0, 1]:
-//   Y' = Kr·R' + (1 − Kr − Kb)·G' + Kb·B',  Cb' = (B' − Y')/(2·(1 − Kb)),  Cr' = (R' − Y')/(2·(1 − Kr)),
-//   limited range: Y = 16 + 219·Y', C = 128 + 224·C';   full range: Y = 255·Y', C = 128 + 255·C'.
-// libcamera: ColorSpace::Smpte170m = kBt601Limited, Rec709 = kBt709Limited, Sycc = kBt601Full.
-enum class YuvMatrix {
-  kBt601Limited,  // SMPTE 170M / BT.601, Kr = 0.299, Kb = 0.114, limited range (the default)
-  kBt709Limited,  // BT.709, Kr = 0.2126, Kb = 0.0722, limited range
-  kBt601Full,     // sYCC / JPEG: BT.601 matrix, full range
-};
-const char* YuvMatrixName(YuvMatrix matrix);  // "bt601_limited", "bt709_limited", "bt601_full"
-
-// The constants of a matrix: Y = y_offset + y_scale·Y', C = 128 + c_scale·C'.
-struct YuvCoefficients {
-  double kr, kb, y_scale, y_offset, c_scale;
-};
-YuvCoefficients CoefficientsOf(YuvMatrix matrix);
+// The Y'CbCr matrices and their constants are common/image/yuv.h's (shared with the simulator).
+using lightcap::CoefficientsOf;
+using lightcap::YuvCoefficients;
+using lightcap::YuvMatrix;
+using lightcap::YuvMatrixName;
 
 // Planes of one frame. NV12: plane[0] = Y, plane[1] = CbCr pairs; I420: Y, Cb, Cr; BGR: plane[0] only.
 // stride[k] is the distance in bytes between the starts of two rows of plane k (≥ its row's bytes).
@@ -61,8 +50,8 @@ struct FrameView {
 // be checked here; MakeFrameView checks them.
 [[nodiscard]] bool CheckFrameView(const FrameView& frame, std::string* why);
 
-// BGR → NV12 exactly as the simulator's sim::BgrToNv12 computes it (each 2 × 2 block's chroma from the mean
-// R'G'B' of the block, Y per pixel, rounded to nearest), into `nv12` (tightly packed, width·height·3/2 bytes;
+// BGR → NV12 with the simulator's kernel (common/image/yuv.h BgrToYuv420: each 2 × 2 block's chroma from the
+// mean R'G'B' of the block, Y per pixel, rounded to nearest), into `nv12` (tightly packed, width·height·3/2 bytes;
 // resized). The BGR path of the detector uses it, so that a BGR frame and its NV12 conversion give the same
 // detections. `bgr` must be a valid BGR view.
 void ConvertBgrToNv12(const FrameView& bgr, YuvMatrix matrix, uint8_t* nv12);

@@ -131,7 +131,6 @@ int Run(const BlobsArgs& args) {
   const auto work = [&] {
     for (std::size_t i = next++; i < n; i = next++) {
       const session::ProbeCapture& c = captures.captures[i];
-      const std::filesystem::path path = paths.Resolve(c.hdr_file);
       try {
         if (args.from_brackets || c.hdr_file.empty()) {
           const probe::HdrMerge merged = MergeCapture(paths, c, response);
@@ -139,6 +138,7 @@ int Run(const BlobsArgs& args) {
                                               paths.CapturesYaml().string() + ": probe " +
                                                   std::to_string(c.probe_index) + " (merged brackets)");
         } else {
+          const std::filesystem::path path = paths.Resolve(c.hdr_file);
           detections[i] = lights::DetectBlobs(ReadProbeImage(path), probe.intrinsics, options, {}, path.string());
         }
       } catch (...) {

@@ -15,9 +15,12 @@
 #include "host/probe/gphoto_camera.h"
 #include "host/probe/probe_capture.h"
 #include "host/probe/response_recovery.h"
+#include "host/serve/control_client.h"
 
 namespace lightcap::cli {
 namespace {
+
+void MarkInLiveSession(const session::SessionPaths& paths, const probe::ProbeCaptureResult& result);
 
 struct CameraArgs {
   std::string model;
@@ -175,8 +178,32 @@ int Capture(const CaptureArgs& args) {
     for (std::size_t k = 0; k < result.image_files.size(); ++k)
       std::printf(" %s (%.6g s)", result.image_files[k].c_str(), result.exposure_times_s[k]);
     std::printf("; %s %s\n", request.index == count ? "appended to" : "replaced in", yaml.string().c_str());
+    MarkInLiveSession(paths, result);
     return 0;
   });
+}
+
+// When `lightcap serve` records this session (its serve.json is there), the capture is marked in the live log
+// too (docs/serve.md "Probe captures"). The files and captures.yaml are already written: a host that does not
+// answer is a warning, not a failure.
+void MarkInLiveSession(const session::SessionPaths& paths, const probe::ProbeCaptureResult& result) {
+  if (!std::filesystem::exists(paths.root() / "serve.json")) return;
+  try {
+    const v1::ProbeCaptureEvent e = probe::ToProbeCaptureEvent(result);
+    const nlohmann::json request{
+        {"op", "capture"}, {"probe_index", e.probe_index()}, {"capture_timestamp_ns", e.capture_timestamp_ns()},
+        {"image_files", std::vector<std::string>(e.image_files().begin(), e.image_files().end())},
+        {"exposure_times_s", std::vector<double>(e.exposure_times_s().begin(), e.exposure_times_s().end())},
+        {"purpose", e.purpose() == v1::CAPTURE_HAND_EYE ? "hand_eye" : "lights"}};
+    const nlohmann::json reply = serve::ControlRequest(serve::ControlEndpointOf(paths.root()), request, 3000);
+    if (reply.value("ok", false))
+      std::printf("marked in the live session (lightcap serve)\n");
+    else
+      std::fprintf(stderr, "lightcap: warning: the capture is saved, but lightcap serve refused the mark: %s\n",
+                   reply.value("error", std::string("?")).c_str());
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "lightcap: warning: the capture is saved, but the live session was not told: %s\n", e.what());
+  }
 }
 
 struct ResponseArgs {

@@ -598,6 +598,7 @@ int Server::Run() {
   EvaluateCaptures(now, true);
   WriteStatus(now, false);
   log_->Close();
+  std::filesystem::remove(paths_.root() / "serve.json");  // no host records this session any more
   const json status = StatusJson(*ingest_, counters_, captures_);
   std::fprintf(stderr, "%s; stopped\n", StatusLine(status).c_str());
   zmq_close(router_);

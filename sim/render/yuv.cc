@@ -9,19 +9,7 @@
 namespace lightcap::sim {
 namespace {
 
-struct Coefficients {
-  double kr, kb;
-  double y_scale, y_offset, c_scale;  // Y = y_offset + y_scale·Y'; C = 128 + c_scale·C'
-};
-
-Coefficients CoefficientsOf(YuvMatrix m) {
-  switch (m) {
-    case YuvMatrix::kBt601Limited: return {0.299, 0.114, 219.0, 16.0, 224.0};
-    case YuvMatrix::kBt709Limited: return {0.2126, 0.0722, 219.0, 16.0, 224.0};
-    case YuvMatrix::kBt601Full: return {0.299, 0.114, 255.0, 0.0, 255.0};
-  }
-  return {0.299, 0.114, 219.0, 16.0, 224.0};
-}
+using Coefficients = YuvCoefficients;
 
 uint8_t ToByte(double v) { return static_cast<uint8_t>(std::clamp(std::floor(v + 0.5), 0.0, 255.0)); }
 
@@ -32,38 +20,9 @@ void CheckSize(int width, int height, const char* what) {
   }
 }
 
-// Writes Y into y_plane and the block chroma through cb(i, j) / cr(i, j) destinations.
-template <typename CbAt, typename CrAt>
-void Convert(const cv::Mat& bgr, YuvMatrix matrix, uint8_t* y_plane, CbAt cb_at, CrAt cr_at, const char* what) {
+void CheckInput(const cv::Mat& bgr, const char* what) {
   if (bgr.type() != CV_8UC3) throw std::invalid_argument(std::string(what) + ": input must be CV_8UC3 BGR");
   CheckSize(bgr.cols, bgr.rows, what);
-  const Coefficients c = CoefficientsOf(matrix);
-  const double kg = 1.0 - c.kr - c.kb;
-  // On 0…255 inputs: Y = y_offset + (y_scale/255)·(Kr·R + Kg·G + Kb·B), C = 128 + (c_scale/255)·(…).
-  const double ys = c.y_scale / 255.0, cs = c.c_scale / 255.0;
-  const double cb_k = cs / (2.0 * (1.0 - c.kb)), cr_k = cs / (2.0 * (1.0 - c.kr));
-  for (int j = 0; j < bgr.rows; j += 2) {
-    const uint8_t* r0 = bgr.ptr<uint8_t>(j);
-    const uint8_t* r1 = bgr.ptr<uint8_t>(j + 1);
-    uint8_t* y0 = y_plane + static_cast<size_t>(j) * bgr.cols;
-    uint8_t* y1 = y0 + bgr.cols;
-    for (int i = 0; i < bgr.cols; i += 2) {
-      double sb = 0, sg = 0, sr = 0;
-      for (int d = 0; d < 2; ++d) {
-        const uint8_t* p0 = r0 + 3 * (i + d);
-        const uint8_t* p1 = r1 + 3 * (i + d);
-        y0[i + d] = ToByte(c.y_offset + ys * (c.kr * p0[2] + kg * p0[1] + c.kb * p0[0]));
-        y1[i + d] = ToByte(c.y_offset + ys * (c.kr * p1[2] + kg * p1[1] + c.kb * p1[0]));
-        sb += p0[0] + p1[0];
-        sg += p0[1] + p1[1];
-        sr += p0[2] + p1[2];
-      }
-      sb *= 0.25, sg *= 0.25, sr *= 0.25;
-      const double luma = c.kr * sr + kg * sg + c.kb * sb;
-      cb_at(i / 2, j / 2) = ToByte(128.0 + cb_k * (sb - luma));
-      cr_at(i / 2, j / 2) = ToByte(128.0 + cr_k * (sr - luma));
-    }
-  }
 }
 
 template <typename CbAt, typename CrAt>
@@ -102,24 +61,21 @@ void CheckBuffer(size_t size, int width, int height, const char* what) {
 }  // namespace
 
 std::vector<uint8_t> BgrToNv12(const cv::Mat& bgr, YuvMatrix matrix) {
-  std::vector<uint8_t> out(static_cast<size_t>(bgr.cols) * bgr.rows * 3 / 2);
-  uint8_t* uv = out.data() + static_cast<size_t>(bgr.cols) * bgr.rows;
-  const int cw = bgr.cols / 2;
-  Convert(
-      bgr, matrix, out.data(), [&](int i, int j) -> uint8_t& { return uv[2 * (static_cast<size_t>(j) * cw + i)]; },
-      [&](int i, int j) -> uint8_t& { return uv[2 * (static_cast<size_t>(j) * cw + i) + 1]; }, "BgrToNv12");
+  CheckInput(bgr, "BgrToNv12");
+  const size_t w = static_cast<size_t>(bgr.cols);
+  std::vector<uint8_t> out(w * bgr.rows * 3 / 2);
+  uint8_t* uv = out.data() + w * bgr.rows;
+  BgrToYuv420(bgr.data, bgr.step, bgr.cols, bgr.rows, matrix, out.data(), w, uv, uv + 1, w, 2);
   return out;
 }
 
 std::vector<uint8_t> BgrToI420(const cv::Mat& bgr, YuvMatrix matrix) {
-  const size_t ny = static_cast<size_t>(bgr.cols) * bgr.rows;
+  CheckInput(bgr, "BgrToI420");
+  const size_t w = static_cast<size_t>(bgr.cols), ny = w * bgr.rows;
   std::vector<uint8_t> out(ny * 3 / 2);
   uint8_t* u = out.data() + ny;
   uint8_t* v = u + ny / 4;
-  const int cw = bgr.cols / 2;
-  Convert(
-      bgr, matrix, out.data(), [&](int i, int j) -> uint8_t& { return u[static_cast<size_t>(j) * cw + i]; },
-      [&](int i, int j) -> uint8_t& { return v[static_cast<size_t>(j) * cw + i]; }, "BgrToI420");
+  BgrToYuv420(bgr.data, bgr.step, bgr.cols, bgr.rows, matrix, out.data(), w, u, v, w / 2, 1);
   return out;
 }
 

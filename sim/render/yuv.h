@@ -2,25 +2,17 @@
 #pragma once
 
 #include <cstdint>
+
+#include "common/image/yuv.h"
 #include <opencv2/core/mat.hpp>
 #include <vector>
 
 namespace lightcap::sim {
 
-// The Y'CbCr encoding of 8-bit R'G'B' (gamma-encoded, as in the rendered BGR frames), with Kr, Kb of the
-// matrix standard:  Y' = Kr·R' + (1 − Kr − Kb)·G' + Kb·B',  Cb = (B' − Y')/(2·(1 − Kb)),  Cr = (R' − Y')/(2·(1 − Kr))
-// (R', G', B', Y' in [0, 1]; Cb, Cr in [−0.5, 0.5]), quantised as
-//   limited ("studio") range: Y = 16 + 219·Y',  Cb/Cr = 128 + 224·C   (Y in [16, 235], C in [16, 240])
-//   full range:               Y = 255·Y',       Cb/Cr = 128 + 255·C   (clamped to [0, 255])
-// and rounded to nearest. libcamera names these ColorSpace::Smpte170m (BT.601, limited), ColorSpace::Rec709
-// (BT.709, limited) and ColorSpace::Sycc (BT.601, full; JPEG). rpicam-apps asks for Rec709 on video streams of
-// 1280×720 and more, Smpte170m below, Sycc for stills; the edge's libcamera stream configuration sets which one
-// a real unit delivers, and the simulator must be told the same.
-enum class YuvMatrix {
-  kBt601Limited,  // SMPTE 170M / BT.601, Kr = 0.299, Kb = 0.114, limited range (the default)
-  kBt709Limited,  // BT.709, Kr = 0.2126, Kb = 0.0722, limited range
-  kBt601Full,     // sYCC / JPEG: BT.601 matrix, full range
-};
+// The Y'CbCr matrices (BT.601/BT.709, limited/full range) are common/image/yuv.h's, shared with the edge's
+// detector; the edge's libcamera stream configuration sets which one a real unit delivers, and the simulator
+// must be told the same.
+using lightcap::YuvMatrix;
 
 // Layout (width and height must be even; throws std::invalid_argument otherwise, or for a non-CV_8UC3 input):
 //   NV12: the Y plane (width × height bytes, row-major, no padding), then one plane of interleaved Cb, Cr pairs

@@ -32,6 +32,20 @@ std::string PatternSource(int frames, double fps) {
          "\n  frame_limit: " + std::to_string(frames) + "\n";
 }
 
+// Kills the receiver (-9) once `after` records are in, restarts it on the same endpoint after `outage`.
+void KillAndRestart(const std::filesystem::path& dir, std::unique_ptr<Process>* receiver, const std::string& endpoint,
+                    size_t after, std::chrono::milliseconds outage) {
+  ASSERT_TRUE(WaitForRecords(dir / "receiver.log", after, kRunTimeout));
+  (*receiver)->Signal(SIGKILL);
+  ASSERT_TRUE((*receiver)->Wait(5s).has_value());
+  std::this_thread::sleep_for(outage);
+  ReceiverOptions options;
+  options.bind = endpoint;
+  std::string again;
+  *receiver = StartReceiver(dir, options, &again, 1);
+  ASSERT_EQ(again, endpoint) << (*receiver)->Output();
+}
+
 class EdgeDaemonTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -57,8 +71,29 @@ class EdgeDaemonTest : public ::testing::Test {
     return code.value_or(-999);
   }
 
+  // Streams `frames` pattern frames at 100 fps (edge.yaml gets `extra_yaml`), kills the receiver (-9) once 60
+  // records are in and restarts it on the same endpoint after `outage`; the unit runs to its end and drains.
+  // *run: the unit's one run in the receiver's log (pointing into log_records_).
+  void RunThroughOutage(int frames, const std::string& extra_yaml, std::chrono::milliseconds outage, UnitRun* run) {
+    std::string endpoint;
+    auto receiver = StartReceiver(dir_, {}, &endpoint);
+    ASSERT_FALSE(endpoint.empty());
+    const auto config = WriteEdgeConfig(dir_, endpoint, PatternSource(frames, 100), CurveYaml(), extra_yaml);
+    auto edge = StartEdge(config);
+    KillAndRestart(dir_, &receiver, endpoint, 60, outage);
+    ASSERT_EQ(edge->Wait(kRunTimeout).value_or(-999), 0) << edge->Output();
+    edge_output_ = edge->Output();
+    receiver->Signal(SIGTERM);
+    ASSERT_TRUE(receiver->Wait(10s).has_value());
+    log_records_ = ReadLog(log());
+    const std::vector<UnitRun> runs = SplitRuns(log_records_, "w01");
+    ASSERT_EQ(runs.size(), 1u);
+    *run = runs[0];
+  }
+
   std::filesystem::path dir_;
   std::string edge_output_;
+  std::vector<v1::Envelope> log_records_;
 };
 
 const v1::UnitStats& LastStats(const UnitRun& run) { return run.heartbeats.back()->heartbeat().stats(); }
@@ -108,38 +143,12 @@ TEST_F(EdgeDaemonTest, StreamsEveryFrameInOrderWithoutGaps) {
   EXPECT_NE(edge_output_.find("source ended"), std::string::npos) << edge_output_;
 }
 
-// Kills the receiver (-9) once `after` records are in, restarts it on the same endpoint after `outage`.
-void KillAndRestart(const std::filesystem::path& dir, std::unique_ptr<Process>* receiver, const std::string& endpoint,
-                    size_t after, std::chrono::milliseconds outage) {
-  ASSERT_TRUE(WaitForRecords(dir / "receiver.log", after, kRunTimeout));
-  (*receiver)->Signal(SIGKILL);
-  ASSERT_TRUE((*receiver)->Wait(5s).has_value());
-  std::this_thread::sleep_for(outage);
-  ReceiverOptions options;
-  options.bind = endpoint;
-  std::string again;
-  *receiver = StartReceiver(dir, options, &again, 1);
-  ASSERT_EQ(again, endpoint) << (*receiver)->Output();
-}
-
 TEST_F(EdgeDaemonTest, ReceiverKilledAndRestartedLosesNothingTheBufferHolds) {
-  std::string endpoint;
-  auto receiver = StartReceiver(dir_, {}, &endpoint);
-  ASSERT_FALSE(endpoint.empty());
   const int frames = 300;
-  const auto config = WriteEdgeConfig(dir_, endpoint, PatternSource(frames, 100), CurveYaml(),
-                                      "heartbeat_period_s: 0.25\nframe_queue: 16\ndelivery:\n  drain_timeout_s: 10\n");
-  auto edge = StartEdge(config);
-  KillAndRestart(dir_, &receiver, endpoint, 60, 600ms);
-  ASSERT_EQ(edge->Wait(kRunTimeout).value_or(-999), 0) << edge->Output();
-  receiver->Signal(SIGTERM);
-  ASSERT_TRUE(receiver->Wait(10s).has_value());
-
-  const std::vector<v1::Envelope> log_records = ReadLog(log());
-  const std::vector<UnitRun> runs = SplitRuns(log_records, "w01");
-  ASSERT_EQ(runs.size(), 1u);
-  const UnitRun& run = runs[0];
-  ASSERT_EQ(run.features.size(), static_cast<size_t>(frames)) << edge->Output();
+  UnitRun run;
+  ASSERT_NO_FATAL_FAILURE(RunThroughOutage(
+      frames, "heartbeat_period_s: 0.25\nframe_queue: 16\ndelivery:\n  drain_timeout_s: 10\n", 600ms, &run));
+  ASSERT_EQ(run.features.size(), static_cast<size_t>(frames)) << edge_output_;
   for (int i = 0; i < frames; ++i) EXPECT_EQ(run.features[i]->features().frame_index(), static_cast<uint64_t>(i));
   EXPECT_TRUE(MissingSequences(run).empty());
   EXPECT_GE(run.hellos.size(), 2u) << "a hello after the reconnect";
@@ -150,24 +159,12 @@ TEST_F(EdgeDaemonTest, ReceiverKilledAndRestartedLosesNothingTheBufferHolds) {
 }
 
 TEST_F(EdgeDaemonTest, WithATooSmallBufferTheLossIsExactlyWhatTheUnitReports) {
-  std::string endpoint;
-  auto receiver = StartReceiver(dir_, {}, &endpoint);
-  ASSERT_FALSE(endpoint.empty());
   const int frames = 300;
   // ~60 bytes per feature message: the buffer holds ~25 of the ~100 frames made while the receiver is away.
-  const auto config = WriteEdgeConfig(dir_, endpoint, PatternSource(frames, 100), CurveYaml(),
-                                      "heartbeat_period_s: 0.25\ndelivery:\n  resend_buffer_bytes: 1500\n"
-                                      "  drain_timeout_s: 10\n");
-  auto edge = StartEdge(config);
-  KillAndRestart(dir_, &receiver, endpoint, 60, 1000ms);
-  ASSERT_EQ(edge->Wait(kRunTimeout).value_or(-999), 0) << edge->Output();
-  receiver->Signal(SIGTERM);
-  ASSERT_TRUE(receiver->Wait(10s).has_value());
-
-  const std::vector<v1::Envelope> log_records = ReadLog(log());
-  const std::vector<UnitRun> runs = SplitRuns(log_records, "w01");
-  ASSERT_EQ(runs.size(), 1u);
-  const UnitRun& run = runs[0];
+  UnitRun run;
+  ASSERT_NO_FATAL_FAILURE(RunThroughOutage(
+      frames, "heartbeat_period_s: 0.25\ndelivery:\n  resend_buffer_bytes: 1500\n  drain_timeout_s: 10\n", 1000ms,
+      &run));
   const v1::UnitStats& stats = LastStats(run);
   const uint64_t dropped = stats.messages_dropped();
   EXPECT_GT(dropped, 0u) << "the outage should overflow a 1500-byte buffer";

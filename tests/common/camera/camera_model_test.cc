@@ -95,5 +95,22 @@ TEST(CameraModelTest, WrongParameterCountIsRefusedNotRead) {
   EXPECT_STREQ(UnprojectCodeName(status.code), "invalid_argument");
 }
 
+// A downscaled camera sees every ray at the same place of the smaller image: p' = (p + 0.5)/factor − 0.5.
+TEST(CameraModelTest, DownscaledIntrinsicsKeepTheRaysOfEveryPixel) {
+  for (const CameraIntrinsics& full : {Witness(), Probe()}) {
+    for (const int factor : {2, 4}) {
+      const CameraIntrinsics small = DownscaledIntrinsics(full, factor);
+      EXPECT_EQ(small.width, full.width / factor);
+      EXPECT_EQ(small.height, full.height / factor);
+      for (const Eigen::Vector3d& ray : {Eigen::Vector3d(0.1, -0.2, 1.0), Eigen::Vector3d(-0.3, 0.25, 1.0)}) {
+        const auto a = Project(full, ray), b = Project(small, ray);
+        ASSERT_TRUE(a && b);
+        EXPECT_NEAR(b->x(), (a->x() + 0.5) / factor - 0.5, 1e-9);
+        EXPECT_NEAR(b->y(), (a->y() + 0.5) / factor - 0.5, 1e-9);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace lightcap

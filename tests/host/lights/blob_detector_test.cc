@@ -1,6 +1,7 @@
 // Tests of host/lights/blob_detector: rendered lamps (exact B and centroid), rejects, the simulated default studio
 // at images level, real HDR panoramas seen through the probe's fisheye, and `lightcap blobs` as a process.
 #include "host/lights/blob_detector.h"
+#include "host/lights/synthetic_lights.h"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -29,17 +30,8 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// The default scenario's probe (6000 × 4000 Kannala–Brandt) scaled down by `factor` (pixel centres kept:
-// c' = (c + 0.5)/factor − 0.5).
-CameraIntrinsics ProbeCamera(int factor) {
-  CameraIntrinsics c;
-  c.model = KannalaBrandt{};
-  c.width = 6000 / factor;
-  c.height = 4000 / factor;
-  c.params = {1160.0 / factor, 1160.0 / factor, 3000.0 / factor - 0.5, 2000.0 / factor - 0.5, 0.02, -0.004,
-              0.0005,          -0.00005};
-  return c;
-}
+// The default scenario's probe (6000 × 4000 Kannala–Brandt) scaled down by `factor`.
+CameraIntrinsics ProbeCamera(int factor) { return DownscaledIntrinsics(SyntheticProbeCamera(), factor); }
 
 // A camera at the origin looking up (optical axis = world +z), turned by `yaw` about z.
 Rigid3d LookingUp(double yaw_rad = 0.0) {

@@ -33,14 +33,8 @@ lightcap::testing::CommandResult RunCli(const std::string& args) {
 // HDR probe images, estimate matches, triangulates and fits them, compare prints the paper's table.
 TEST(LightsImagePipeline, EveryLampWithinTheBarsFromRenderedImages) {
   sim::Scenario scenario = sim::LoadScenario(lightcap::testing::SourceDir() / "sim" / "scenarios" / "default.yaml");
-  for (StudioCamera& c : scenario.studio.cameras)
-    if (c.role == CameraRole::kProbe) {
-      c.intrinsics.width = 3000;
-      c.intrinsics.height = 2000;
-      c.intrinsics.params[0] = c.intrinsics.params[1] = 580;
-      c.intrinsics.params[2] = 1499.5;
-      c.intrinsics.params[3] = 999.5;
-    }
+  for (StudioCamera& c : scenario.studio.cameras)  // the probe at half resolution (3000 × 2000)
+    if (c.role == CameraRole::kProbe) c.intrinsics = DownscaledIntrinsics(c.intrinsics, 2);
   scenario.calibration.generate->count = 40;
   scenario.calibration.view_interval_s = 2.0;
   const std::filesystem::path dir = lightcap::testing::ScratchDir() / "session";

@@ -32,14 +32,8 @@ TEST(BlobsFromBrackets, MergedBracketsGiveTheBlobsOfTheLinearImages) {
   s.calibration.generate->count = 4;
   s.hand_eye.reset();
   s.noise = sim::NoiseSpec{0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, {}};
-  for (StudioCamera& c : s.studio.cameras)
-    if (c.role == CameraRole::kProbe) {
-      c.intrinsics.width = 3000;
-      c.intrinsics.height = 2000;
-      c.intrinsics.params[0] = c.intrinsics.params[1] = 580;
-      c.intrinsics.params[2] = 1499.5;
-      c.intrinsics.params[3] = 999.5;
-    }
+  for (StudioCamera& c : s.studio.cameras)  // the probe at half resolution (3000 × 2000)
+    if (c.role == CameraRole::kProbe) c.intrinsics = DownscaledIntrinsics(c.intrinsics, 2);
   s.probe_exposure.exposure_times_s = {1, 4, 16, 64, 256, 1024, 4096};
   s.probe_exposure.hdr_format = sim::HdrFormat::kOpenExr;  // lossless: the reference is the rendered radiance
   const std::filesystem::path dir = lightcap::testing::ScratchDir() / "session";

@@ -21,6 +21,7 @@
 #include <set>
 
 #include "common/session/probe_files.h"
+#include "common/session/session_log.h"
 #include "tests/testing/test_support.h"
 
 namespace lightcap::probe {
@@ -400,6 +401,48 @@ TEST_F(Vusb, CaptureCommandWritesTheBracketAndCapturesYaml) {
   EXPECT_EQ(iso.exit_code, 1) << iso.err;
   EXPECT_NE(iso.err.find("no ISO setting (looked for iso, isospeed, exposureindex"), std::string::npos) << iso.err;
   EXPECT_EQ(session::ReadProbeCaptures(session / "probes" / "captures.yaml").captures.size(), 2u);
+}
+
+// Issue 8 × 9: a capture taken while `lightcap serve` records the session is marked in the live log too, with
+// the same timestamp, files and exposure times as captures.yaml.
+TEST_F(Vusb, CaptureInALiveSessionIsMarkedInTheLog) {
+  const fs::path session = scratch_ / "live";
+  std::ofstream(scratch_ / "studio.yaml")
+      << "format: lightcap.studio/1\nname: t\n"
+         "pattern: {kind: asymmetric_circles, rows: 11, cols: 4, spacing_m: 0.1, circle_diameter_m: 0.07}\n"
+         "cameras:\n  - {id: w0, role: witness, intrinsics: {model: pinhole_brown_conrady, image_width: 640, "
+         "image_height: 480}}\n";
+  const std::string serve = std::string(LIGHTCAP_CLI_PATH) + " serve --insecure --bind tcp://127.0.0.1:* --session " +
+                            Quoted(session.string()) + " --studio " + Quoted((scratch_ / "studio.yaml").string()) +
+                            " --status-interval 0";
+  ASSERT_EQ(std::system(("(" + serve + " > " + Quoted((scratch_ / "serve.out").string()) + " 2>&1 &)").c_str()), 0);
+  for (int i = 0; i < 500 && !fs::exists(session / "serve.json"); ++i) usleep(10000);
+  ASSERT_TRUE(fs::exists(session / "serve.json"));
+  const CommandResult r = Lightcap("probe capture --session " + Quoted(session.string()) + " " + CameraArgs() +
+                                   " --camera-id probe --bracket '1/10,1/100'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("marked in the live session"), std::string::npos) << r.out << r.err;
+  const CommandResult stop = RunCommand(std::string(LIGHTCAP_CLI_PATH) + " ctl " + Quoted(session.string()) + " stop");
+  EXPECT_EQ(stop.exit_code, 0) << stop.err;
+  for (int i = 0; i < 500 && fs::exists(session / "serve.json"); ++i) usleep(10000);  // removed at a clean stop
+  const session::ProbeCapture c = session::ReadProbeCaptures(session / "probes" / "captures.yaml").captures.at(0);
+  session::SessionLogReader reader(std::vector<fs::path>{session / "log" / "features.lclog"});
+  v1::SessionRecord record;
+  int marks = 0;
+  while (reader.Next(&record)) {
+    if (!record.has_probe_capture()) continue;
+    ++marks;
+    const v1::ProbeCaptureEvent& e = record.probe_capture();
+    EXPECT_EQ(e.probe_index(), 0u);
+    EXPECT_EQ(e.capture_timestamp_ns(), c.capture_timestamp_ns);
+    ASSERT_EQ(e.image_files_size(), 2);
+    ASSERT_EQ(e.exposure_times_s_size(), 2);
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_EQ(e.image_files(k), c.brackets.at(static_cast<std::size_t>(k)).file);
+      EXPECT_DOUBLE_EQ(e.exposure_times_s(k), c.brackets.at(static_cast<std::size_t>(k)).exposure_time_s);
+    }
+  }
+  EXPECT_EQ(marks, 1);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "common/camera/kannala_brandt.h"
 #include "host/lights/blob_detector.h"
 #include "sim/render/bracket.h"
+#include "host/lights/synthetic_lights.h"
 #include "sim/render/probe_renderer.h"
 
 namespace lightcap::probe {
@@ -21,14 +22,7 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 // The default probe lens at a quarter of its resolution (1500 × 1000), looking straight up.
-CameraIntrinsics Probe() {
-  CameraIntrinsics c;
-  c.model = KannalaBrandt{};
-  c.width = 1500;
-  c.height = 1000;
-  c.params = {290, 290, 749.5, 499.5, 0.02, -0.004, 0.0005, -0.00005};
-  return c;
-}
+CameraIntrinsics Probe() { return DownscaledIntrinsics(lights::SyntheticProbeCamera(), 4); }
 
 Eigen::Vector3d At(double azimuth, double elevation, double d) {
   return d * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),

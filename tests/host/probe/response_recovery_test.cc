@@ -17,6 +17,7 @@
 #include "common/session/probe_files.h"
 #include "common/session/response_file.h"
 #include "sim/render/bracket.h"
+#include "host/lights/synthetic_lights.h"
 #include "sim/render/probe_renderer.h"
 #include "tests/testing/test_support.h"
 
@@ -26,14 +27,7 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 // The default probe lens at an eighth of its resolution (750 × 500), looking straight up.
-CameraIntrinsics Probe() {
-  CameraIntrinsics c;
-  c.model = KannalaBrandt{};
-  c.width = 750;
-  c.height = 500;
-  c.params = {145, 145, 374.5, 249.5, 0.02, -0.004, 0.0005, -0.00005};
-  return c;
-}
+CameraIntrinsics Probe() { return DownscaledIntrinsics(lights::SyntheticProbeCamera(), 8); }
 
 Eigen::Vector3d At(double azimuth, double elevation, double d) {
   return d * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
