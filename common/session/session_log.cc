@@ -22,7 +22,7 @@ std::vector<std::filesystem::path> SessionLogFiles(const SessionPaths& paths) {
 
 SessionLogWriter::SessionLogWriter(const std::filesystem::path& path, wire::FsyncPolicy policy) : path_(path) {
   std::string why;  // names the path already
-  if (!writer_.Open(path, policy, &why)) throw InputError(why);
+  if (!writer_.Open(path, policy, &why, &resume_)) throw InputError(why);
 }
 
 void SessionLogWriter::Append(const v1::SessionRecord& record) {
@@ -63,7 +63,9 @@ SessionLogReader::SessionLogReader(const SessionPaths& paths) : files_(SessionLo
 SessionLogReader::SessionLogReader(std::vector<std::filesystem::path> files) : files_(std::move(files)) {}
 
 void SessionLogReader::AddStats() {
+  if (reader_.stats().read_error) throw InputError(files_[next_file_ - 1].string() + ": read error");
   corrupt_records_ += reader_.stats().corrupt_records;
+  damaged_bytes_ += reader_.stats().damaged_bytes;
   torn_tail_bytes_ += reader_.stats().torn_tail_bytes;
 }
 
@@ -95,7 +97,8 @@ bool SessionLogReader::Next(v1::SessionRecord* record) {
 std::string SessionLogReader::Summary() const {
   return std::to_string(files_.size()) + (files_.size() == 1 ? " file, " : " files, ") + std::to_string(records_) +
          " records, " + std::to_string(undecodable_) + " undecodable, " + std::to_string(corrupt_records_) +
-         " corrupt, torn tail " + std::to_string(torn_tail_bytes_) + " bytes";
+         " corrupt" + (damaged_bytes_ > 0 ? " (" + std::to_string(damaged_bytes_) + " bytes skipped)" : "") +
+         ", torn tail " + std::to_string(torn_tail_bytes_) + " bytes";
 }
 
 }  // namespace lightcap::session

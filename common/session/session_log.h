@@ -4,9 +4,9 @@
 //   v1::SessionRecord record;
 //   while (reader.Next(&record)) { ... }
 //   reader.Summary();  // "2 files, 4012 records, 0 undecodable, 0 corrupt, torn tail 0 bytes"
-// Framing, CRC and crash safety are those of common/wire/record_log.h; this layer adds the record type and the
-// folder's file order. Host style: problems opening or writing a file throw InputError; a damaged record is
-// counted and skipped, never returned.
+// Framing, CRC, resynchronisation past damage and crash safety are those of common/wire/record_log.h; this layer
+// adds the record type and the folder's file order. Host style: problems opening, reading or writing a file throw
+// InputError; a damaged record is counted and skipped, never returned.
 #pragma once
 
 #include <cstdint>
@@ -26,7 +26,8 @@ std::vector<std::filesystem::path> SessionLogFiles(const SessionPaths& paths);
 // Appends SessionRecords to one log file.
 class SessionLogWriter {
  public:
-  // Opens (creating or resuming) `path`; InputError naming the file when it cannot.
+  // Opens (creating or resuming) `path`; InputError naming the file when it cannot. resume() says what an
+  // existing log held and whether a damaged tail was cut (and copied aside).
   explicit SessionLogWriter(const std::filesystem::path& path, wire::FsyncPolicy policy = {});
   // Serializes and appends one record; InputError on an I/O error.
   void Append(const v1::SessionRecord& record);
@@ -42,10 +43,12 @@ class SessionLogWriter {
   // fsyncs and closes; InputError on failure. The destructor closes without checking.
   void Close();
   uint64_t records_written() const { return writer_.records_written(); }
+  const wire::RecordLogResume& resume() const { return resume_; }
 
  private:
   std::filesystem::path path_;
   wire::RecordWriter writer_;
+  wire::RecordLogResume resume_;
   std::string buffer_;
 };
 
@@ -64,8 +67,9 @@ class SessionLogReader {
   uint64_t records() const { return records_; }
   // Records whose CRC was fine but which did not parse as a SessionRecord (skipped).
   uint64_t undecodable() const { return undecodable_; }
-  // CRC failures and torn tails, summed over the files read so far.
+  // Damaged regions skipped (and their bytes) and torn tails, summed over the files read so far.
   uint64_t corrupt_records() const { return corrupt_records_; }
+  uint64_t damaged_bytes() const { return damaged_bytes_; }
   uint64_t torn_tail_bytes() const { return torn_tail_bytes_; }
   std::string Summary() const;
 
@@ -81,6 +85,7 @@ class SessionLogReader {
   uint64_t records_ = 0;
   uint64_t undecodable_ = 0;
   uint64_t corrupt_records_ = 0;
+  uint64_t damaged_bytes_ = 0;
   uint64_t torn_tail_bytes_ = 0;
 };
 

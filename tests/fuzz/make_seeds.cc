@@ -154,6 +154,11 @@ int main(int argc, char** argv) {
   seed("two_files", fuzz::kWithMagic | fuzz::kFixCrcs | fuzz::kTwoFiles, log + log);
   seed("no_magic", 0, log);
   seed("magic_only", fuzz::kWithMagic, "");
-  std::printf("lightcap-fuzz-seeds: %zu envelope and 6 record-log seeds in %s\n", envelopes.size() + 1, dir.c_str());
+  std::string bad_length = log;  // (no magic in `log`: the second header is right after the first record)
+  const size_t second = 8 + records[0].size();
+  for (size_t k = 0; k < 4; ++k) bad_length[second + k] = '\xff';  // a length no record has: resync past it
+  seed("bad_length", fuzz::kWithMagic, bad_length);
+  seed("garbage_tail", fuzz::kWithMagic, log + std::string(300, '\xa5'));
+  std::printf("lightcap-fuzz-seeds: %zu envelope and 8 record-log seeds in %s\n", envelopes.size() + 1, dir.c_str());
   return 0;
 }

@@ -1,14 +1,18 @@
 // libFuzzer target: the session-log reader (wire::RecordReader, session::SessionLogReader) and the writer's resume
 // (RecordWriter::Open) on log files made from the input (tests/fuzz/record_log_input.h; docs/wire.md "Fuzzing").
 //
-// Oracle: an independent walk of the documented framing (record_log.h: magic, then u32 length | u32 crc32c |
-// payload) gives the records whose CRC holds, the corrupt ones and the torn tail. The readers must return exactly
-// those records in order (so every record returned passes its CRC), and their counters must add up to the file:
-// magic + every complete record + torn tail = file size. Resuming the file for appending must truncate exactly the
-// torn tail and keep every record, and the appended record must read back last. No crash, leak or UB.
+// Oracle: an independent, naive walk of the documented framing and resync rule (record_log.h: magic, then u32
+// length | u32 crc32c | payload; past a header that is not a valid record, the next offset holding a valid record
+// of 1..kMaxRecordBytes payload bytes — its CRC computed afresh here, not from prefix CRCs as the reader does)
+// gives the records, the damaged regions and their bytes, and the torn tail. The readers must return exactly those
+// records in order (so every record returned passes its CRC), and their counters must add up to the file: magic +
+// every record + damaged bytes + torn tail = file size. Resuming the file for appending must cut exactly the torn
+// tail (after copying it aside byte for byte unless it is one torn record of <= kTornTailDropLimit), leave
+// everything before it byte for byte, and the appended record must read back last. No crash, leak or UB.
 #include <unistd.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -29,11 +33,20 @@ using lightcap::fuzz::GetU32;
 
 struct Expected {
   bool bad_magic = false;
-  std::vector<std::string> records;  // CRC-valid payloads in file order
-  uint64_t corrupt = 0;
-  uint64_t corrupt_bytes = 0;  // framed bytes of the corrupt records
+  std::vector<std::string> records;  // valid payloads in file order
+  uint64_t corrupt = 0;              // damaged regions skipped, each followed by a valid record
+  uint64_t damaged = 0;              // their bytes
   uint64_t torn = 0;
 };
+
+// A valid record at `at`: a length of at most kMaxRecordBytes (and not 0 when resynchronising) that fits, and
+// the payload's CRC32C.
+bool RecordAt(const std::string& file, size_t at, bool allow_empty) {
+  if (file.size() - at < 8) return false;
+  const uint32_t length = GetU32(file, at);
+  if (length > wire::kMaxRecordBytes || length > file.size() - at - 8 || (length == 0 && !allow_empty)) return false;
+  return wire::Crc32c(file.data() + at + 8, length) == GetU32(file, at + 4);
+}
 
 Expected Walk(const std::string& file) {
   Expected e;
@@ -42,22 +55,37 @@ Expected Walk(const std::string& file) {
     return e;
   }
   for (size_t at = 8; at < file.size();) {
-    const size_t left = file.size() - at;
-    if (left < 8 || GetU32(file, at) > wire::kMaxRecordBytes || GetU32(file, at) > left - 8) {
-      e.torn = left;  // a cut record, or a damaged length: nothing after it can be trusted
+    if (RecordAt(file, at, true)) {
+      e.records.push_back(file.substr(at + 8, GetU32(file, at)));
+      at += 8 + size_t{GetU32(file, at)};
+      continue;
+    }
+    size_t next = at + 1;
+    while (next < file.size() && !RecordAt(file, next, false)) ++next;
+    if (next >= file.size()) {
+      e.torn = file.size() - at;  // no valid record after this header
       break;
     }
-    const uint32_t length = GetU32(file, at);
-    const std::string payload = file.substr(at + 8, length);
-    if (wire::Crc32c(payload.data(), payload.size()) == GetU32(file, at + 4)) {
-      e.records.push_back(payload);
-    } else {
-      ++e.corrupt;
-      e.corrupt_bytes += 8 + length;
-    }
-    at += 8 + size_t{length};
+    ++e.corrupt;
+    e.damaged += next - at;
+    at = next;
   }
   return e;
+}
+
+// Whether RecordWriter::Open must copy the torn tail aside before cutting it: unless it is the start of one
+// record (< 8 bytes, or a header whose length runs past the end) of at most kTornTailDropLimit bytes.
+bool KeptAside(const std::string& file, uint64_t torn) {
+  if (torn == 0) return false;
+  if (torn > wire::kTornTailDropLimit) return true;
+  if (torn < 8) return false;
+  const uint32_t length = GetU32(file, file.size() - torn);
+  return !(length <= wire::kMaxRecordBytes && 8 + uint64_t{length} > torn);
+}
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 fs::path g_dir;
@@ -92,43 +120,62 @@ void CheckRecordReader(const fs::path& path, const std::string& file, const Expe
   FUZZ_CHECK(!reader.Next(&payload), "Next after the end stays at the end");
   const wire::RecordLogStats& s = reader.stats();
   FUZZ_CHECK(n == want.records.size() && s.records == n, "records returned = records counted = CRC-valid records");
-  FUZZ_CHECK(s.corrupt_records == want.corrupt, "corrupt records counted");
+  FUZZ_CHECK(s.corrupt_records == want.corrupt, "damaged regions counted");
+  FUZZ_CHECK(s.damaged_bytes == want.damaged, "damaged bytes counted");
   FUZZ_CHECK(s.torn_tail_bytes == want.torn, "torn tail bytes");
-  FUZZ_CHECK(8 + record_bytes + want.corrupt_bytes + s.torn_tail_bytes == file.size(), "the stats add up to the file");
+  FUZZ_CHECK(!s.read_error, "no read error");
+  FUZZ_CHECK(8 + record_bytes + s.damaged_bytes + s.torn_tail_bytes == file.size(), "the stats add up to the file");
   FUZZ_CHECK(reader.Summary().find(std::to_string(s.records) + " records") == 0, "the summary names the count");
 }
 
-// A restarted recorder: RecordWriter::Open truncates the torn tail and appends after the last complete record.
+// A restarted recorder: RecordWriter::Open cuts the torn tail (copied aside first when it could matter) and
+// appends after the last valid record.
 void CheckResume(const fs::path& path, const std::string& file, const Expected& want) {
   wire::RecordWriter writer;
   std::string why;
-  uint64_t found = 0, dropped = 0;
-  const bool opened = writer.Open(path, wire::FsyncPolicy{0, 0}, &why, &found, &dropped);
+  wire::RecordLogResume resume;
+  const bool opened = writer.Open(path, wire::FsyncPolicy{0, 0}, &why, &resume);
   if (want.bad_magic && !file.empty()) {
     FUZZ_CHECK(!opened && !why.empty(), "the writer refuses a file that is not a log");
     return;
   }
   FUZZ_CHECK(opened, why.c_str());
-  FUZZ_CHECK(found == want.records.size(), "records found on resume");
-  FUZZ_CHECK(dropped == want.torn, "torn bytes dropped on resume");
+  FUZZ_CHECK(resume.stats.records == want.records.size(), "records found on resume");
+  FUZZ_CHECK(resume.torn_bytes_dropped == want.torn, "torn bytes dropped on resume");
+  FUZZ_CHECK(resume.set_aside.empty() == !KeptAside(file, want.torn),
+             "the tail is copied aside exactly when it could matter");
+  if (!resume.set_aside.empty()) {
+    FUZZ_CHECK(ReadFile(resume.set_aside) == file.substr(file.size() - want.torn), "the copy holds the cut bytes");
+    fs::remove(resume.set_aside);
+  }
   const std::string tail = "appended after resume";
   FUZZ_CHECK(writer.Append(tail, &why), why.c_str());
   writer.Close();
+  const std::string kept =
+      file.empty() ? std::string(wire::kRecordLogMagic, 8) : file.substr(0, file.size() - want.torn);
+  const std::string now = ReadFile(path);
+  FUZZ_CHECK(now == kept + lightcap::fuzz::Frame(tail),
+             "resume keeps every byte before the torn tail and appends after it");
   wire::RecordReader reader;
   FUZZ_CHECK(reader.Open(path, &why), why.c_str());
   std::vector<std::string> got;
   std::string payload;
   while (reader.Next(&payload)) got.push_back(payload);
+  FUZZ_CHECK(got == Walk(now).records, "after resume: the records the walk finds");
+  FUZZ_CHECK(reader.stats().torn_tail_bytes == 0, "no torn tail after resume");
   std::vector<std::string> expected = want.records;
   expected.push_back(tail);
-  FUZZ_CHECK(got == expected, "after resume: the old records, then the appended one");
-  FUZZ_CHECK(reader.stats().torn_tail_bytes == 0, "no torn tail after resume");
-  FUZZ_CHECK(reader.stats().corrupt_records == want.corrupt, "corrupt records stay counted");
+  // Without damage before the cut this is certain. With damage, a resync candidate in it whose record would reach
+  // into the appended bytes could (p = 2^-32; a fuzzer can solve for it) match now and hide what follows it.
+  if (want.corrupt == 0) {
+    FUZZ_CHECK(got == expected, "after resume: the old records, then the appended one");
+    FUZZ_CHECK(reader.stats().corrupt_records == 0, "no damage after resume");
+  }
 }
 
 void CheckSessionLogReader(const std::vector<fs::path>& paths, const std::vector<Expected>& want) {
   lightcap::session::SessionLogReader reader(paths);
-  uint64_t valid = 0, undecodable = 0, corrupt = 0, torn = 0;
+  uint64_t valid = 0, undecodable = 0, corrupt = 0, damaged = 0, torn = 0;
   std::vector<std::string> parsed;  // the CRC-valid payloads that parse, re-serialized, in order
   size_t files_ok = 0;
   for (const Expected& e : want) {
@@ -144,6 +191,7 @@ void CheckSessionLogReader(const std::vector<fs::path>& paths, const std::vector
       ++valid;
     }
     corrupt += e.corrupt;
+    damaged += e.damaged;
     torn += e.torn;
   }
   size_t n = 0;
@@ -164,7 +212,8 @@ void CheckSessionLogReader(const std::vector<fs::path>& paths, const std::vector
   FUZZ_CHECK(reader.undecodable() == undecodable, "undecodable records counted");
   FUZZ_CHECK(reader.records() + reader.undecodable() == valid, "records + undecodable = CRC-valid records");
   if (!threw) {
-    FUZZ_CHECK(reader.corrupt_records() == corrupt, "corrupt records summed over the files");
+    FUZZ_CHECK(reader.corrupt_records() == corrupt, "damaged regions summed over the files");
+    FUZZ_CHECK(reader.damaged_bytes() == damaged, "damaged bytes summed over the files");
     FUZZ_CHECK(reader.torn_tail_bytes() == torn, "torn tails summed over the files");
   }
   (void)reader.Summary();

@@ -72,11 +72,11 @@ TEST(RecordLog, TornTailAtEveryByteIsIgnoredAndTruncatedOnReopen) {
     // A restarted recorder resumes after record 2, dropping the torn bytes.
     RecordWriter writer;
     std::string why;
-    uint64_t found = 0;
-    uint64_t dropped = 0;
-    ASSERT_TRUE(writer.Open(torn, {}, &why, &found, &dropped)) << why;
-    EXPECT_EQ(found, 2u);
-    EXPECT_EQ(dropped, stats.torn_tail_bytes);
+    RecordLogResume resume;
+    ASSERT_TRUE(writer.Open(torn, {}, &why, &resume)) << why;
+    EXPECT_EQ(resume.stats.records, 2u);
+    EXPECT_EQ(resume.torn_bytes_dropped, stats.torn_tail_bytes);
+    EXPECT_TRUE(resume.set_aside.empty()) << "a torn record is not copied aside";
     ASSERT_TRUE(writer.Append(std::string("after restart"), &why));
     writer.Close();
     const std::vector<std::string> records = ReadAll(torn, &stats);
