@@ -16,3 +16,9 @@ lightcap_add_library(common
           ${session_sources} ${pattern_sources} ${image_sources}
   PUBLIC_DEPS lightcap::proto Eigen3::Eigen opencv_core opencv_imgproc opencv_features2d opencv_calib3d
   PRIVATE_DEPS yaml-cpp)
+# lightcap::net: CurveZMQ key files and the ZAP handler (common/net/), shared by the edge, the host and the tests.
+# The only part of common/ that needs libzmq, so a target of its own: what does not talk ZeroMQ never links it.
+# cppzmq (and libzmq with it) is found for the edge or the host builds only (cmake/LightcapDependencies.cmake).
+if(LIGHTCAP_BUILD_EDGE OR LIGHTCAP_BUILD_HOST)
+  lightcap_add_library(net SOURCES net/curve.cc net/zap.cc PUBLIC_DEPS lightcap::common cppzmq)
+endif()

@@ -7,7 +7,7 @@ lightcap_add_library(edge
   SOURCES ${edge_source_sources} config/edge_config.cc net/publisher.cc daemon/unit.cc daemon/processor_factory.cc
           daemon/detector_processor.cc daemon/ready_features_processor.cc
   PUBLIC_DEPS lightcap::common cppzmq opencv_imgproc
-  PRIVATE_DEPS PkgConfig::LIBCAMERA yaml-cpp opencv_imgcodecs opencv_videoio)
+  PRIVATE_DEPS lightcap::net PkgConfig::LIBCAMERA yaml-cpp opencv_imgcodecs opencv_videoio)
 if(LIGHTCAP_BUILD_SIM)
   target_sources(lightcap_edge PRIVATE source/synthetic_source.cc source/synthetic_features_source.cc)
   target_compile_definitions(lightcap_edge PRIVATE LIGHTCAP_EDGE_SYNTHETIC=1)
@@ -16,6 +16,6 @@ endif()
 # detect/: the marker detector (the hot path, docs/edge.md "Marker detector") and the pattern detector's wrapper.
 target_sources(lightcap_edge PRIVATE detect/frame_view.cc detect/chroma_table.cc detect/marker_detector.cc
                                      detect/edge_pattern_detector.cc)
-lightcap_add_executable(lightcap-edge SOURCES daemon/main.cc DEPS lightcap::edge)
+lightcap_add_executable(lightcap-edge SOURCES daemon/main.cc DEPS lightcap::edge lightcap::net)  # net: --make-keys
 # install rules and `cpack -G DEB` → lightcap-edge_<version>_<arch>.deb (binary, systemd unit, example config).
 include(packaging/packaging.cmake)

@@ -26,7 +26,7 @@ lightcap_add_library(host
   SOURCES ${calib_sources} ${register_sources} ${report_sources} ${lights_sources} ${export_sources} ${probe_sources}
           ${serve_sources}
   PUBLIC_DEPS lightcap::common Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
-  PRIVATE_DEPS yaml-cpp cppzmq)
+  PRIVATE_DEPS yaml-cpp cppzmq lightcap::net)
 lightcap_add_executable(lightcap
   SOURCES cli/main.cc cli/version_command.cc cli/check_command.cc cli/log_command.cc cli/simulate_command.cc
           cli/calibrate_command.cc cli/intrinsics_command.cc cli/register_command.cc cli/progress_line.cc
@@ -37,5 +37,6 @@ target_sources(lightcap PRIVATE cli/estimate_command.cc cli/compare_command.cc c
 target_sources(lightcap PRIVATE cli/blobs_command.cc cli/export_command.cc)
 target_sources(lightcap PRIVATE cli/report_command.cc cli/run_command.cc)
 target_sources(lightcap PRIVATE cli/serve_command.cc cli/child_process.cc cli/demo_command.cc cli/replay_command.cc)
+target_link_libraries(lightcap PRIVATE lightcap::net)  # demo: the CURVE keypairs
 target_link_libraries(lightcap_host PRIVATE PkgConfig::GPHOTO2 opencv_photo)  # host/probe: camera, response
 target_sources(lightcap PRIVATE cli/probe_command.cc)

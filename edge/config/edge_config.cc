@@ -1,16 +1,12 @@
-// edge.yaml reading and CURVE key files (docs/edge.md "Configuration", "CURVE keys").
+// edge.yaml reading and the unit's CURVE key files (docs/edge.md "Configuration", "CURVE keys").
 #include "edge/config/edge_config.h"
-
-#include <sys/stat.h>
-#include <zmq.h>
 
 #include <cctype>
 #include <charconv>
-#include <fstream>
 
-#include "common/base/error.h"
 #include "common/io/text_file.h"
 #include "common/io/yaml_reader.h"
+#include "common/net/curve.h"
 
 namespace lightcap::edge {
 namespace {
@@ -87,26 +83,6 @@ SourceConfig ReadSource(const YamlNode& node) {
 std::filesystem::path Resolve(const std::filesystem::path& base, const std::string& p) {
   const std::filesystem::path path(p);
   return path.is_absolute() || base.empty() ? path : base / path;
-}
-
-std::string ReadKey(const std::filesystem::path& file, bool secret) {
-  struct stat st {};
-  if (stat(file.c_str(), &st) != 0) {
-    throw InputError(InputLocation{file.string(), 0, ""},
-                     std::string("cannot read the CURVE key file: ") + std::strerror(errno));
-  }
-  if (secret && (st.st_mode & (S_IRWXG | S_IRWXO)) != 0) {
-    throw InputError(InputLocation{file.string(), 0, ""},
-                     "the secret key is accessible by group or others (chmod 600 it)");
-  }
-  std::string text = ReadTextFile(file);
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
-  uint8_t decoded[32];
-  if (text.size() != 40 || zmq_z85_decode(decoded, text.c_str()) == nullptr) {
-    throw InputError(InputLocation{file.string(), 1, ""},
-                     "expected one 40-character Z85 CURVE key (make keys with lightcap-edge --make-keys)");
-  }
-  return text;
 }
 
 }  // namespace
@@ -191,31 +167,9 @@ EdgeConfig LoadEdgeConfig(const std::filesystem::path& path) {
 }
 
 CurveKeys LoadCurveKeys(const CurveKeyFiles& files) {
-  return {ReadKey(files.secret_key_file, true), ReadKey(files.public_key_file, false),
-          ReadKey(files.server_public_key_file, false)};
-}
-
-void WriteCurveKeypair(const std::filesystem::path& prefix) {
-  char public_key[41], secret_key[41];
-  if (zmq_curve_keypair(public_key, secret_key) != 0) {
-    throw InputError("zmq_curve_keypair failed: this libzmq has no CURVE support (built without libsodium)");
-  }
-  const std::filesystem::path secret_path = prefix.string() + ".key", public_path = prefix.string() + ".pub";
-  for (const auto& [path, text, mode] :
-       {std::tuple{secret_path, secret_key, 0600}, std::tuple{public_path, public_key, 0644}}) {
-    std::error_code ec;
-    if (std::filesystem::exists(path, ec)) {
-      throw InputError(InputLocation{path.string(), 0, ""}, "exists already; not overwriting a key");
-    }
-    const mode_t old_mask = umask(077);
-    std::ofstream out(path);
-    umask(old_mask);
-    out << text << "\n";
-    out.close();
-    if (!out || chmod(path.c_str(), static_cast<mode_t>(mode)) != 0) {
-      throw InputError(InputLocation{path.string(), 0, ""}, "cannot write the key file");
-    }
-  }
+  return {net::ReadCurveKey(files.secret_key_file, net::CurveKeyKind::kSecret),
+          net::ReadCurveKey(files.public_key_file, net::CurveKeyKind::kPublic),
+          net::ReadCurveKey(files.server_public_key_file, net::CurveKeyKind::kPublic)};
 }
 
 }  // namespace lightcap::edge

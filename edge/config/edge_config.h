@@ -66,12 +66,9 @@ EdgeConfig LoadEdgeConfig(const std::filesystem::path& path);
 EdgeConfig ParseEdgeConfig(const std::string& yaml_text, const std::string& file_name,
                            const std::filesystem::path& base_dir);
 
-// Reads the three key files: each must hold one 40-character Z85 key (a trailing newline is fine); the secret key
-// file must not be readable by group or others. InputError "keys/unit.key: ..." otherwise.
+// Reads the three key files (net::ReadCurveKey, common/net/curve.h): each must hold one 40-character Z85 key (a
+// trailing newline is fine); the secret key file must not be readable by group or others. InputError
+// "keys/unit.key: ..." otherwise. The keys are made by net::WriteCurveKeypair (lightcap-edge --make-keys).
 CurveKeys LoadCurveKeys(const CurveKeyFiles& files);
-
-// Writes a new CURVE keypair (zmq_curve_keypair) as <prefix>.key (mode 0600) and <prefix>.pub (0644).
-// InputError when a file exists already or cannot be written.
-void WriteCurveKeypair(const std::filesystem::path& prefix);
 
 }  // namespace lightcap::edge

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common/base/error.h"
+#include "common/net/curve.h"
 #include "edge/config/edge_config.h"
 #include "edge/daemon/processor_factory.h"
 #include "edge/daemon/unit.h"
@@ -75,7 +76,7 @@ int Run(int argc, char** argv) {
   }
   if (arg == "--config") return RunConfig(argv[2]);
   if (arg == "--make-keys") {
-    lightcap::edge::WriteCurveKeypair(argv[2]);
+    lightcap::net::WriteCurveKeypair(argv[2]);
     std::printf("lightcap-edge: wrote %s.key (secret, 0600) and %s.pub\n", argv[2], argv[2]);
     return 0;
   }

@@ -9,7 +9,6 @@
 //    through the control endpoint at the scenario's times, exactly as an operator's tool would.
 // 5. The units end with the scenario; the host stops; the offline pipeline runs on the recorded session.
 #include <signal.h>
-#include <zmq.h>
 
 #include <chrono>
 #include <cstdio>
@@ -18,6 +17,8 @@
 #include <thread>
 
 #include "common/base/error.h"
+#include "common/io/text_file.h"
+#include "common/net/curve.h"
 #include "common/session/session_folder.h"
 #include "common/studio/studio_yaml.h"
 #include "common/wire/envelope.h"
@@ -41,25 +42,6 @@ struct DemoArgs {
   double speed = 4.0;
   double start_delay_s = 4.0;
 };
-
-void WriteText(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::trunc);
-  out << text;
-  if (!out) throw InputError(path.string() + ": cannot write");
-}
-
-struct KeyPair {
-  std::string public_key, secret_key;
-};
-KeyPair MakeKeys(const std::filesystem::path& prefix) {
-  char pub[41], sec[41];
-  if (zmq_curve_keypair(pub, sec) != 0) throw InputError("demo: zmq_curve_keypair failed (libzmq without CURVE?)");
-  WriteText(prefix.string() + ".pub", std::string(pub) + "\n");
-  WriteText(prefix.string() + ".key", std::string(sec) + "\n");
-  std::filesystem::permissions(prefix.string() + ".key", std::filesystem::perms::owner_read |
-                                                             std::filesystem::perms::owner_write);
-  return {pub, sec};
-}
 
 // One scheduled operator action at scenario time t_ns.
 struct Action {
@@ -136,7 +118,7 @@ int Demo(const DemoArgs& a) {
   std::filesystem::path scenario_file = a.scenario;
   if (scenario_file.empty()) {
     scenario_file = out / sim::kDefaultScenarioFileName;
-    WriteText(scenario_file, std::string(sim::DefaultScenarioText()));
+    WriteTextFileAtomically(scenario_file, std::string(sim::DefaultScenarioText()));
   }
   scenario_file = std::filesystem::absolute(scenario_file);
   const sim::Scenario scenario = sim::LoadScenario(scenario_file);
@@ -152,12 +134,12 @@ int Demo(const DemoArgs& a) {
 
   // Keys and the studio's allow-list: every witness unit, and a unit on the principal camera's feed.
   Studio studio = session::ReadSessionStudio(session::SessionPaths(session));
-  MakeKeys(keys / "host");
+  net::WriteCurveKeypair(keys / "host");
   std::vector<std::pair<std::string, std::string>> units;  // (unit id, camera id)
   for (StudioCamera& c : studio.cameras) {
     if (c.role == CameraRole::kPrincipal && c.unit_id.empty()) c.unit_id = "principal";
     if (c.unit_id.empty() || c.role == CameraRole::kProbe) continue;
-    c.curve_public_key = MakeKeys(keys / c.unit_id).public_key;
+    c.curve_public_key = net::WriteCurveKeypair(keys / c.unit_id).public_z85;
     units.emplace_back(c.unit_id, c.id);
   }
   SaveStudio(studio, session::SessionPaths(session).StudioYaml());
@@ -179,7 +161,8 @@ int Demo(const DemoArgs& a) {
   std::vector<std::pair<std::string, pid_t>> unit_pids;
   for (const auto& [unit, camera] : units) {
     const std::filesystem::path config = keys / (unit + ".yaml");
-    WriteText(config, EdgeYaml(unit, camera, scenario_file, data, std::filesystem::absolute(keys), a.speed, origin));
+    WriteTextFileAtomically(
+        config, EdgeYaml(unit, camera, scenario_file, data, std::filesystem::absolute(keys), a.speed, origin));
     unit_pids.emplace_back(unit, Spawn(edge, {"--config", config.string()}, logs / (unit + ".log")));
   }
 

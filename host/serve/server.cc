@@ -1,4 +1,4 @@
-// lightcap serve: sockets, ZAP, control, phases, capture marks, status (docs/serve.md).
+// lightcap serve: sockets, control, phases, capture marks, status (docs/serve.md); ZAP in common/net/zap.h.
 #include "host/serve/server.h"
 
 #include <zmq.h>
@@ -9,7 +9,6 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
-#include <fstream>
 #include <map>
 #include <set>
 #include <thread>
@@ -17,6 +16,9 @@
 #include <nlohmann/json.hpp>
 
 #include "common/base/error.h"
+#include "common/io/text_file.h"
+#include "common/net/curve.h"
+#include "common/net/zap.h"
 #include "common/session/session_folder.h"
 #include "common/studio/studio_yaml.h"
 #include "common/wire/envelope.h"
@@ -33,92 +35,6 @@ constexpr int64_t kCaptureHalfWindowNs = kNsPerS / 2;   // witness frames within
 constexpr int64_t kCaptureEvaluateAfterNs = 3 * kNsPerS / 2;
 constexpr int64_t kRecentFramesNs = 20 * kNsPerS;       // kept for capture evaluation (host clock)
 constexpr double kAllowedOffsetSpreadMs = 50.0;         // 10 % of the ±0.5 s window
-
-void WriteFileAtomically(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out) throw InputError(tmp.string() + ": cannot write");
-  }
-  std::filesystem::rename(tmp, path);
-}
-
-std::string ReadZ85Key(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path.string() + ": cannot read the host's CURVE secret key");
-  std::string key;
-  in >> key;
-  if (key.size() != 40) throw InputError(path.string() + ": not a Z85 CURVE key (40 characters)");
-  uint8_t raw[32];
-  if (zmq_z85_decode(raw, key.c_str()) == nullptr) throw InputError(path.string() + ": not a Z85 CURVE key");
-  return key;
-}
-
-// The ZAP handler (RFC 27): CURVE clients whose public key is in the allow-list pass with user id = their Z85
-// key; every other is refused (400) and counted.
-class ZapHandler {
- public:
-  ZapHandler(void* context, std::set<std::string> allowed) : allowed_(std::move(allowed)) {
-    socket_ = zmq_socket(context, ZMQ_REP);
-    int linger = 0, timeout_ms = 50;
-    zmq_setsockopt(socket_, ZMQ_LINGER, &linger, sizeof linger);
-    zmq_setsockopt(socket_, ZMQ_RCVTIMEO, &timeout_ms, sizeof timeout_ms);
-    if (zmq_bind(socket_, "inproc://zeromq.zap.01") != 0) throw InputError("serve: cannot bind the ZAP handler");
-    thread_ = std::thread([this] { Loop(); });
-  }
-  ~ZapHandler() {
-    stop_ = true;
-    thread_.join();
-    zmq_close(socket_);
-  }
-  uint64_t refused() const { return refused_; }
-
- private:
-  void Loop() {
-    while (!stop_) {
-      std::vector<std::string> frames;
-      for (;;) {
-        zmq_msg_t msg;
-        zmq_msg_init(&msg);
-        if (zmq_msg_recv(&msg, socket_, 0) < 0) {
-          zmq_msg_close(&msg);
-          break;
-        }
-        frames.emplace_back(static_cast<const char*>(zmq_msg_data(&msg)), zmq_msg_size(&msg));
-        const bool more = zmq_msg_more(&msg);
-        zmq_msg_close(&msg);
-        if (!more) break;
-      }
-      if (frames.size() < 6) continue;
-      std::string z85;
-      bool ok = false;
-      if (frames[5] == "CURVE" && frames.size() >= 7 && frames[6].size() == 32) {
-        char text[41];
-        zmq_z85_encode(text, reinterpret_cast<const uint8_t*>(frames[6].data()), 32);
-        z85 = text;
-        ok = allowed_.count(z85) != 0;
-      }
-      if (!ok) {
-        ++refused_;
-        if (refused_ <= 3 || refused_ % 100 == 0) {
-          std::fprintf(stderr, "serve: refused a unit from %s: its CURVE key %s is not in the studio's allow-list "
-                       "(%llu refused so far)\n", frames[3].c_str(), z85.empty() ? "(none)" : z85.c_str(),
-                       static_cast<unsigned long long>(refused_.load()));
-        }
-      }
-      const std::string reply[] = {"1.0", frames[1], ok ? "200" : "400", ok ? "OK" : "key not allowed",
-                                   ok ? z85 : "", ""};
-      for (int i = 0; i < 6; ++i) zmq_send(socket_, reply[i].data(), reply[i].size(), i < 5 ? ZMQ_SNDMORE : 0);
-    }
-  }
-
-  void* socket_ = nullptr;
-  std::set<std::string> allowed_;
-  std::atomic<bool> stop_{false};
-  std::atomic<uint64_t> refused_{0};
-  std::thread thread_;
-};
 
 struct PhaseMode {
   v1::Mode mode;
@@ -163,7 +79,7 @@ class Server {
   void* context_ = nullptr;
   void* router_ = nullptr;
   void* control_ = nullptr;
-  std::unique_ptr<ZapHandler> zap_;
+  std::unique_ptr<net::ZapAuthenticator> zap_;
   ServeCounters counters_;
   uint64_t boot_id_ = wire::NewBootId(), sequence_ = 0;
   uint64_t next_command_id_ = static_cast<uint64_t>(wire::RealtimeNowNs() / 1000);  // unique across restarts
@@ -220,6 +136,10 @@ void Server::PrepareSession() {
                  static_cast<unsigned long long>(resumed), PhaseName(phase_));
   }
   log_ = std::make_unique<session::SessionLogWriter>(paths_.FeaturesLog(), o_.fsync);
+  if (!log_->resume().set_aside.empty())
+    std::fprintf(stderr, "serve: set aside the %llu bytes cut from the end of %s in %s\n",
+                 static_cast<unsigned long long>(log_->resume().torn_bytes_dropped),
+                 paths_.FeaturesLog().string().c_str(), log_->resume().set_aside.string().c_str());
   ingest_->SetLog(log_.get());
 }
 
@@ -238,8 +158,19 @@ void Server::Bind() {
   zmq_setsockopt(router_, ZMQ_RCVHWM, &hwm, sizeof hwm);
   zmq_setsockopt(router_, ZMQ_SNDHWM, &hwm, sizeof hwm);
   if (!o_.insecure) {
-    const std::string secret = ReadZ85Key(o_.secret_key_file);
-    zap_ = std::make_unique<ZapHandler>(context_, allowed);
+    const std::string secret = net::ReadCurveKey(o_.secret_key_file, net::CurveKeyKind::kSecret);
+    // CURVE clients whose public key is in the allow-list pass with user id = their Z85 key; every other is refused
+    // and counted (zap_refused), the first three and every 100th with one line on stderr.
+    zap_ = std::make_unique<net::ZapAuthenticator>(context_, allowed, [](const net::ZapRefusal& r) {
+      if (r.refused <= 3 || r.refused % 100 == 0) {
+        std::fprintf(stderr,
+                     "serve: refused a unit from %s: its CURVE key %s is not in the studio's allow-list "
+                     "(%llu refused so far)\n",
+                     r.address.empty() ? "?" : r.address.c_str(),
+                     r.public_z85.empty() ? "(none)" : r.public_z85.c_str(),
+                     static_cast<unsigned long long>(r.refused));
+      }
+    });
     zmq_setsockopt(router_, ZMQ_CURVE_SERVER, &one, sizeof one);
     zmq_setsockopt(router_, ZMQ_CURVE_SECRETKEY, secret.c_str(), 41);
   }
@@ -263,7 +194,7 @@ void Server::Bind() {
   counters_.control_endpoint = endpoint;
   json info{{"format", "lightcap.serve/1"}, {"data_endpoint", counters_.data_endpoint},
             {"control_endpoint", counters_.control_endpoint}, {"pid", static_cast<int64_t>(::getpid())}};
-  WriteFileAtomically(paths_.root() / "serve.json", info.dump(2) + "\n");
+  WriteTextFileAtomically(paths_.root() / "serve.json", info.dump(2) + "\n");
 }
 
 bool Server::SendCommand(const UnitStatus& unit, v1::Command command) {
@@ -552,7 +483,7 @@ void Server::WriteStatus(int64_t now, bool line) {
   last_status_ns_ = now;
   ingest_->UpdateRates(now);
   const json status = StatusJson(*ingest_, counters_, captures_);
-  WriteFileAtomically(paths_.root() / "status.json", status.dump(2) + "\n");
+  WriteTextFileAtomically(paths_.root() / "status.json", status.dump(2) + "\n");
   if (line) std::fprintf(stderr, "%s\n", StatusLine(status).c_str());
 }
 

@@ -10,10 +10,10 @@ endif()
 # itself without LIGHTCAP_BUILD_SIM; the others run under qemu in the aarch64 build.
 add_executable(lightcap-test-receiver test_receiver.cc)
 lightcap_target_defaults(lightcap-test-receiver)
-target_link_libraries(lightcap-test-receiver PRIVATE lightcap::common cppzmq)
+target_link_libraries(lightcap-test-receiver PRIVATE lightcap::common lightcap::net cppzmq)
 set_target_properties(lightcap-test-receiver PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
 lightcap_add_test(edge_daemon_test SOURCES edge_daemon_test.cc edge_config_test.cc edge_process.cc
-                  DEPS lightcap::edge opencv_imgcodecs LABELS edge)
+                  DEPS lightcap::edge lightcap::net opencv_imgcodecs LABELS edge)
 add_dependencies(edge_daemon_test lightcap-edge lightcap-test-receiver)
 list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _lightcap_test_emulator)  # the children run through it too
 if(LIGHTCAP_BUILD_SIM AND TARGET lightcap_sim)
@@ -28,7 +28,7 @@ target_compile_definitions(edge_daemon_test PRIVATE
 # FeatureFrames on the scenario clock, against the test receiver (native builds with the simulator only).
 if(LIGHTCAP_BUILD_SIM AND TARGET lightcap_sim)
   lightcap_add_test(edge_synthetic_features_test SOURCES synthetic_features_test.cc edge_process.cc
-                    DEPS lightcap::edge lightcap::sim LABELS edge)
+                    DEPS lightcap::edge lightcap::net lightcap::sim LABELS edge)
   add_dependencies(edge_synthetic_features_test lightcap-edge lightcap-test-receiver)
   target_compile_definitions(edge_synthetic_features_test PRIVATE
     LIGHTCAP_EDGE_BIN="$<TARGET_FILE:lightcap-edge>"

@@ -4,16 +4,15 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
-#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include <zmq.h>
 
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <thread>
 
+#include "common/net/curve.h"
 #include "common/wire/envelope.h"
 #include "common/wire/record_log.h"
 
@@ -80,11 +79,9 @@ std::string Process::Output() const {
 }
 
 void WriteKeypair(const std::filesystem::path& dir, const std::string& name) {
-  char public_key[41], secret_key[41];
-  zmq_curve_keypair(public_key, secret_key);
-  std::ofstream(dir / (name + ".key")) << secret_key << "\n";
-  chmod((dir / (name + ".key")).c_str(), 0600);
-  std::ofstream(dir / (name + ".pub")) << public_key << "\n";
+  std::filesystem::remove(dir / (name + ".key"));  // a test may make a key again; the library never overwrites
+  std::filesystem::remove(dir / (name + ".pub"));
+  net::WriteCurveKeypair(dir / name);
 }
 
 std::unique_ptr<Process> StartReceiver(const std::filesystem::path& dir, const ReceiverOptions& options,

@@ -1,12 +1,12 @@
 // lightcap-test-receiver: the host end of the delivery protocol for the edge tests (docs/wire.md "Delivery").
 //
-// Binds a ROUTER (CURVE server with a ZAP allow-list when keys are given), writes every new message it receives
-// to a session log (common/wire/record_log.h: length + CRC32C per record, appended with write(2), so kill -9
-// loses no complete record), drops duplicates, keeps the receipt watermark per (unit, boot) — resumed from the
-// log after a restart — and sends Receipts. With --commands it sends a fixed list of commands after a unit's
-// first hello (tests/edge/edge_daemon_test.cc says which); with --set-mode MODE[:N] one SetMode (idle, calibration,
-// tracking; pattern every Nth frame) after each unit's first hello; with --arrivals FILE it appends a line
-// "unit_id sequence arrival_ns" (CLOCK_REALTIME when received) for every message it records.
+// Binds a ROUTER (CURVE server with a ZAP allow-list when keys are given: common/net/zap.h), writes every new
+// message it receives to a session log (common/wire/record_log.h: length + CRC32C per record, appended with
+// write(2), so kill -9 loses no complete record), drops duplicates, keeps the receipt watermark per (unit, boot) —
+// resumed from the log after a restart — and sends Receipts. With --commands it sends a fixed list of commands
+// after a unit's first hello (tests/edge/edge_daemon_test.cc says which); with --set-mode MODE[:N] one SetMode
+// (idle, calibration, tracking; pattern every Nth frame) after each unit's first hello; with --arrivals FILE it
+// appends a line "unit_id sequence arrival_ns" (CLOCK_REALTIME when received) for every message it records.
 //
 //   lightcap-test-receiver --log FILE --endpoint-file FILE [--bind tcp://127.0.0.1:*]
 //                          [--server-secret host.key --allow unit.pub ...] [--receipt-ms 20] [--commands]
@@ -25,6 +25,10 @@
 #include <thread>
 #include <vector>
 
+#include "common/base/error.h"
+#include "common/io/text_file.h"
+#include "common/net/curve.h"
+#include "common/net/zap.h"
 #include "common/wire/envelope.h"
 #include "common/wire/record_log.h"
 
@@ -41,49 +45,12 @@ void OnSignal(int) { g_stop = true; }
   std::exit(2);
 }
 
-std::string ReadKeyFile(const std::string& path) {
-  std::ifstream in(path);
-  std::string key;
-  if (!(in >> key) || key.size() != 40) Die(path + ": not a Z85 CURVE key");
-  return key;
-}
-
-// The ZAP handler: CURVE clients whose public key is in `allowed` pass (user id = their Z85 key), others get 400.
-void ZapLoop(void* context, std::set<std::string> allowed) {
-  void* zap = zmq_socket(context, ZMQ_REP);
-  int linger = 0;
-  zmq_setsockopt(zap, ZMQ_LINGER, &linger, sizeof linger);
-  if (zmq_bind(zap, "inproc://zeromq.zap.01") != 0) Die("cannot bind the ZAP handler");
-  int timeout_ms = 100;
-  zmq_setsockopt(zap, ZMQ_RCVTIMEO, &timeout_ms, sizeof timeout_ms);
-  while (!g_stop) {
-    std::vector<std::string> frames;
-    for (;;) {
-      zmq_msg_t msg;
-      zmq_msg_init(&msg);
-      if (zmq_msg_recv(&msg, zap, 0) < 0) {
-        zmq_msg_close(&msg);
-        break;
-      }
-      frames.emplace_back(static_cast<const char*>(zmq_msg_data(&msg)), zmq_msg_size(&msg));
-      const bool more = zmq_msg_more(&msg);
-      zmq_msg_close(&msg);
-      if (!more) break;
-    }
-    if (frames.size() < 6) continue;
-    std::string z85;
-    bool ok = false;
-    if (frames[5] == "CURVE" && frames.size() >= 7 && frames[6].size() == 32) {
-      char text[41];
-      zmq_z85_encode(text, reinterpret_cast<const uint8_t*>(frames[6].data()), 32);
-      z85 = text;
-      ok = allowed.count(z85) != 0;
-    }
-    const std::string status = ok ? "200" : "400", reason = ok ? "OK" : "key not allowed";
-    const std::string reply[] = {"1.0", frames[1], status, reason, ok ? z85 : "", ""};
-    for (int i = 0; i < 6; ++i) zmq_send(zap, reply[i].data(), reply[i].size(), i < 5 ? ZMQ_SNDMORE : 0);
+std::string ReadKeyFile(const std::string& path, lightcap::net::CurveKeyKind kind) {
+  try {
+    return lightcap::net::ReadCurveKey(path, kind);
+  } catch (const lightcap::InputError& e) {
+    Die(e.what());
   }
-  zmq_close(zap);
 }
 
 struct Stream {
@@ -200,9 +167,9 @@ int main(int argc, char** argv) {
     else if (arg == "--bind")
       bind = value();
     else if (arg == "--server-secret")
-      server_secret = ReadKeyFile(value());
+      server_secret = ReadKeyFile(value(), lightcap::net::CurveKeyKind::kSecret);
     else if (arg == "--allow")
-      allowed.insert(ReadKeyFile(value()));
+      allowed.insert(ReadKeyFile(value(), lightcap::net::CurveKeyKind::kPublic));
     else if (arg == "--receipt-ms")
       receipt_ms = std::stoi(value());
     else if (arg == "--commands")
@@ -234,8 +201,15 @@ int main(int argc, char** argv) {
   if (!writer.Open(log_path, wire::FsyncPolicy{0, 0}, &why)) Die(why);
 
   void* context = zmq_ctx_new();
-  std::thread zap;
-  if (!server_secret.empty()) zap = std::thread(ZapLoop, context, allowed);
+  // With keys: CURVE clients whose public key is allowed pass (user id = their Z85 key), others are refused.
+  std::unique_ptr<lightcap::net::ZapAuthenticator> zap;
+  if (!server_secret.empty()) {
+    try {
+      zap = std::make_unique<lightcap::net::ZapAuthenticator>(context, allowed);
+    } catch (const lightcap::InputError& e) {
+      Die(e.what());
+    }
+  }
   void* router = zmq_socket(context, ZMQ_ROUTER);
   int one = 1, linger = 0;
   zmq_setsockopt(router, ZMQ_ROUTER_HANDOVER, &one, sizeof one);
@@ -254,10 +228,10 @@ int main(int argc, char** argv) {
   char endpoint[256];
   size_t endpoint_size = sizeof endpoint;
   zmq_getsockopt(router, ZMQ_LAST_ENDPOINT, endpoint, &endpoint_size);
-  {
-    const std::string tmp = endpoint_file + ".tmp";
-    std::ofstream(tmp) << endpoint << "\n";
-    std::filesystem::rename(tmp, endpoint_file);
+  try {
+    lightcap::WriteTextFileAtomically(endpoint_file, std::string(endpoint) + "\n");
+  } catch (const lightcap::InputError& e) {
+    Die(e.what());
   }
 
   std::ofstream arrivals;
@@ -323,8 +297,12 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "lightcap-test-receiver: accepted %llu, duplicates %llu, malformed %llu\n",
                static_cast<unsigned long long>(accepted), static_cast<unsigned long long>(duplicates),
                static_cast<unsigned long long>(malformed));
+  if (zap) {
+    std::fprintf(stderr, "lightcap-test-receiver: ZAP accepted %llu, refused %llu\n",
+                 static_cast<unsigned long long>(zap->accepted()), static_cast<unsigned long long>(zap->refused()));
+  }
   zmq_close(router);
-  if (zap.joinable()) zap.join();
+  zap.reset();  // its socket closed before the context ends
   zmq_ctx_term(context);
   return 0;
 }

@@ -2,7 +2,7 @@
 # tcp://127.0.0.1 (the reliability tests of issue 8; tests/edge/edge_process.h spawns the processes).
 lightcap_add_test(host_serve_test SOURCES ingest_test.cc DEPS lightcap::host)
 lightcap_add_test(host_serve_process_test SOURCES serve_process_test.cc ../../edge/edge_process.cc
-                  DEPS lightcap::host)
+                  DEPS lightcap::host lightcap::net)
 add_dependencies(host_serve_process_test lightcap lightcap-edge)
 target_compile_definitions(host_serve_process_test PRIVATE
   LIGHTCAP_CLI_PATH="$<TARGET_FILE:lightcap>"
