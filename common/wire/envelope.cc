@@ -1,9 +1,11 @@
 // Envelope decoding and validation: every way a message can be malformed has a status.
 #include "common/wire/envelope.h"
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <random>
+#include <vector>
 
 namespace lightcap::wire {
 namespace {
@@ -27,6 +29,10 @@ DecodeStatus ValidateFeatures(const v1::FeatureFrame& f, std::string* why) {
     }
     if (m.area_px() < 0 || m.sigma_px() < 0) {
       return Invalid(why, "feature frame: marker " + std::to_string(i) + " has a negative area or sigma");
+    }
+    if (m.quality() < 0 || m.quality() > 1) {
+      return Invalid(why, "feature frame: marker " + std::to_string(i) + " quality " + std::to_string(m.quality()) +
+                              " is outside [0, 1]");
     }
   }
   if (!Finite(f.exposure_us()) || !Finite(f.analogue_gain()) || !Finite(f.detect_time_ms())) {
@@ -57,6 +63,12 @@ DecodeStatus ValidateFeatures(const v1::FeatureFrame& f, std::string* why) {
         if (index >= capacity) {
           return Invalid(why, "feature frame: pattern point index " + std::to_string(index) + " >= rows*cols");
         }
+      }
+      // Each grid point at most once: a repeated index would give one pattern point two image positions.
+      std::vector<uint32_t> sorted(p.point_index().begin(), p.point_index().end());
+      std::sort(sorted.begin(), sorted.end());
+      if (const auto dup = std::adjacent_find(sorted.begin(), sorted.end()); dup != sorted.end()) {
+        return Invalid(why, "feature frame: pattern point index " + std::to_string(*dup) + " appears more than once");
       }
     }
     if (!Finite(p.sigma_px()) || p.sigma_px() < 0) return Invalid(why, "feature frame: bad pattern sigma_px");

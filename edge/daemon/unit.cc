@@ -213,6 +213,7 @@ v1::UnitHello Pipeline::MakeHello() const {
   std::lock_guard<std::mutex> lock(settings_mutex_);
   hello.set_mode(settings_.mode);
   hello.set_architecture(Architecture());
+  hello.set_uptime_s(static_cast<double>(MonotonicNowNs() - start_ns_) * 1e-9);
   return hello;
 }
 

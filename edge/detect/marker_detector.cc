@@ -454,7 +454,8 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
     su += chan(0, b), sv += chan(1, b), snorm += std::hypot(chan(0, b), chan(1, b));
   }
   d.colour_consistency = snorm > 0 ? std::hypot(su, sv) / snorm : 0.0;
-  d.quality = d.axis_ratio * d.fill_ratio * d.colour_consistency;
+  // Each factor is in [0, 1]; the clamp only removes rounding (the wire requires quality in [0, 1]).
+  d.quality = std::clamp(d.axis_ratio * d.fill_ratio * d.colour_consistency, 0.0, 1.0);
   // σ of the centroid: Var(x̄) = Σ σ_w²·(x − x̄)² / W² per axis, from the boundary weights' noise; plus the floor.
   const double vx = (svar_xx - 2.0 * d.x * svar_x + d.x * d.x * svar) / (sw * sw);
   const double vy = (svar_yy - 2.0 * d.y * svar_y + d.y * d.y * svar) / (sw * sw);

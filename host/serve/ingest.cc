@@ -89,7 +89,7 @@ Ingest::Ingest(const Studio& studio, session::SessionLogWriter* log, bool requir
   }
 }
 
-const std::set<std::string>& Ingest::UnitsOfKey(const std::string& z85) const {
+const std::set<std::string>& Ingest::UnitsOfKey(std::string_view z85) const {
   const auto it = units_of_key_.find(z85);
   return it == units_of_key_.end() ? kNoUnits : it->second;
 }
@@ -111,17 +111,26 @@ const Watermark* Ingest::RunWatermark(const std::string& unit_id) const {
   return r == runs_.end() ? nullptr : &r->second.watermark;
 }
 
-bool Ingest::Apply(const v1::Envelope& e, int64_t host_ns, std::string_view routing_id) {
-  const v1::Header& h = e.header();
-  const bool new_run = runs_.count({h.unit_id(), h.boot_id()}) == 0;
-  Run& run = runs_[{h.unit_id(), h.boot_id()}];
-  if (!routing_id.empty()) run.routing_id = routing_id;
-  UnitStatus& u = units_[h.unit_id()];
-  if (u.unit_id.empty()) {
-    u.unit_id = h.unit_id();
-    u.known_to_studio = studio_units_.count(h.unit_id()) != 0;
-    u.first_seen_ns = host_ns;
+std::pair<Ingest::Run*, bool> Ingest::RunOf(const v1::Header& h, int64_t host_ns) {
+  auto [it, new_run] = runs_.try_emplace({h.unit_id(), h.boot_id()});
+  Run& run = it->second;
+  if (new_run) {
+    auto [unit, new_unit] = units_.try_emplace(h.unit_id());
+    if (new_unit) {
+      unit->second.unit_id = h.unit_id();
+      unit->second.known_to_studio = studio_units_.count(h.unit_id()) != 0;
+      unit->second.first_seen_ns = host_ns;
+    }
+    run.unit = &unit->second;
+    run.rates = &rates_[h.unit_id()];
   }
+  return {&run, new_run};
+}
+
+bool Ingest::Apply(const v1::Envelope& e, int64_t host_ns, std::string_view routing_id, Run& run, bool new_run) {
+  const v1::Header& h = e.header();
+  if (!routing_id.empty()) run.routing_id = routing_id;
+  UnitStatus& u = *run.unit;
   if (!routing_id.empty()) u.routing_id = routing_id;
   const uint64_t seq = h.sequence();
   if (run.watermark.IsSettled(seq)) {
@@ -167,18 +176,19 @@ bool Ingest::Apply(const v1::Envelope& e, int64_t host_ns, std::string_view rout
     u.image_height = static_cast<int>(hello.image_size().height());
     u.nominal_fps = hello.nominal_fps();
     u.mode = hello.mode();
+    u.connected_after_s = hello.uptime_s();
     run.receipt_due = true;
   } else if (e.has_heartbeat()) {
     u.stats = e.heartbeat().stats();
     u.mode = e.heartbeat().mode();
   } else if (e.has_features()) {
     ++u.feature_frames;
-    rates_[h.unit_id()].frame_times.push_back(host_ns);
+    run.rates->frame_times.push_back(host_ns);
   } else if (e.has_ack()) {
     acks_[e.ack().command_id()][h.unit_id()] = AckSeen{h.boot_id(), seq, e.ack().ok(), e.ack().error()};
   }
   if (h.send_timestamp_ns() != 0) {
-    rates_[h.unit_id()].offsets.emplace_back(host_ns, h.send_timestamp_ns() - host_ns);
+    run.rates->offsets.emplace_back(host_ns, h.send_timestamp_ns() - host_ns);
   }
   return true;
 }
@@ -190,7 +200,8 @@ uint64_t Ingest::Resume(session::SessionLogReader& reader) {
     last_host_ns_ = std::max(last_host_ns_, record.host_timestamp_ns());
     if (record.has_phase()) resumed_phase_ = record.phase().begin() ? record.phase().phase() : v1::PHASE_UNSPECIFIED;
     if (!record.has_envelope()) continue;
-    if (Apply(record.envelope(), record.host_timestamp_ns(), {})) ++applied;
+    const auto [run, new_run] = RunOf(record.envelope().header(), record.host_timestamp_ns());
+    if (Apply(record.envelope(), record.host_timestamp_ns(), {}, *run, new_run)) ++applied;
   }
   // Nothing resumed is due for a receipt until its unit speaks again (its routing id is unknown until then).
   for (auto& [key, run] : runs_) {
@@ -203,7 +214,7 @@ uint64_t Ingest::Resume(session::SessionLogReader& reader) {
     u.routing_id.clear();
     u.duplicates = 0;
   }
-  rates_.clear();
+  for (auto& [id, w] : rates_) w = RateWindow{};  // kept: the runs point at them
   return applied;
 }
 
@@ -234,7 +245,7 @@ IngestResult Ingest::OnMessage(const void* data, size_t size, std::string_view u
     return result;
   }
   if (require_keys_) {
-    const std::set<std::string>& allowed = UnitsOfKey(std::string(user_id));
+    const std::set<std::string>& allowed = UnitsOfKey(user_id);
     if (allowed.count(envelope_.header().unit_id()) == 0) {
       ++unauthorized_;
       result.outcome = IngestOutcome::kUnauthorized;
@@ -243,10 +254,9 @@ IngestResult Ingest::OnMessage(const void* data, size_t size, std::string_view u
   }
   now_ns = std::max(now_ns, last_host_ns_);  // host_timestamp_ns never decreases in the log
   result.envelope = &envelope_;
-  const uint64_t seq = envelope_.header().sequence();
-  const auto run = runs_.find({envelope_.header().unit_id(), envelope_.header().boot_id()});
-  if (run != runs_.end() && run->second.watermark.IsSettled(seq)) {
-    Apply(envelope_, now_ns, routing_id);  // counts the duplicate, refreshes the routing id
+  const auto [run, new_run] = RunOf(envelope_.header(), now_ns);
+  if (!new_run && run->watermark.IsSettled(envelope_.header().sequence())) {
+    Apply(envelope_, now_ns, routing_id, *run, false);  // counts the duplicate, refreshes the routing id
     result.outcome = IngestOutcome::kDuplicate;
     return result;
   }
@@ -256,7 +266,7 @@ IngestResult Ingest::OnMessage(const void* data, size_t size, std::string_view u
   AppendEnvelopeRecord(data, size, now_ns);
   last_host_ns_ = now_ns;
   ++recorded_;
-  Apply(envelope_, now_ns, routing_id);
+  Apply(envelope_, now_ns, routing_id, *run, new_run);
   result.outcome = IngestOutcome::kRecorded;
   return result;
 }

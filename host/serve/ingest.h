@@ -77,6 +77,7 @@ struct UnitStatus {
   // Last restart: the time between the old run's last message and the new run's first (host clock), s.
   std::optional<double> last_restart_gap_s;
   uint64_t last_restart_unsettled = 0;  // sequences of the old run never settled
+  double connected_after_s = 0.0;       // the latest hello's uptime_s: its run's time from start to connected
   std::optional<v1::UnitStats> stats;  // the latest heartbeat's
   v1::Mode mode = v1::MODE_UNSPECIFIED;
   std::string routing_id;  // for replies (ZeroMQ ROUTER identity)
@@ -150,27 +151,32 @@ class Ingest {
   // Watermark of a unit's current run (nullptr when unknown).
   const Watermark* RunWatermark(const std::string& unit_id) const;
   // Unit ids allowed for a Z85 key (from the studio); empty set for an unknown key.
-  const std::set<std::string>& UnitsOfKey(const std::string& z85) const;
-  bool KeyKnown(const std::string& z85) const { return units_of_key_.count(z85) != 0; }
+  const std::set<std::string>& UnitsOfKey(std::string_view z85) const;
+  bool KeyKnown(std::string_view z85) const { return units_of_key_.find(z85) != units_of_key_.end(); }
 
  private:
+  struct RateWindow {
+    std::deque<int64_t> frame_times;                  // host ns of recent FeatureFrames
+    std::deque<std::pair<int64_t, int64_t>> offsets;  // (host ns, send − arrival ns)
+  };
   struct Run {
     Watermark watermark;
     uint64_t receipted = 0;
     bool receipt_due = false;
     std::string routing_id;
+    // The run's unit, cached at the run's first message (std::map nodes are stable): one map lookup per message.
+    UnitStatus* unit = nullptr;
+    RateWindow* rates = nullptr;
   };
-  struct RateWindow {
-    std::deque<int64_t> frame_times;                  // host ns of recent FeatureFrames
-    std::deque<std::pair<int64_t, int64_t>> offsets;  // (host ns, send − arrival ns)
-  };
-  // Applies a decoded envelope to the run state; false for a duplicate.
-  bool Apply(const v1::Envelope& e, int64_t host_ns, std::string_view routing_id);
+  // The run of a header's (unit, boot), created on its first message (second: true when new).
+  std::pair<Run*, bool> RunOf(const v1::Header& h, int64_t host_ns);
+  // Applies a decoded envelope to its run's state; false for a duplicate.
+  bool Apply(const v1::Envelope& e, int64_t host_ns, std::string_view routing_id, Run& run, bool new_run);
   void AppendEnvelopeRecord(const void* data, size_t size, int64_t now_ns);
 
   session::SessionLogWriter* log_;
   bool require_keys_;
-  std::map<std::string, std::set<std::string>> units_of_key_;
+  std::map<std::string, std::set<std::string>, std::less<>> units_of_key_;
   std::set<std::string> studio_units_;
   std::map<std::string, std::string> camera_of_unit_;
   std::map<std::pair<std::string, uint64_t>, Run> runs_;

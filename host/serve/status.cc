@@ -21,6 +21,49 @@ const char* ModeName(v1::Mode m) {
   }
 }
 
+// One unit of status.json ("units"): the fields docs/serve.md "Status" lists.
+nlohmann::json UnitJson(const UnitStatus& u, int64_t now_ns) {
+  nlohmann::json x;
+  x["unit_id"] = u.unit_id;
+  x["camera_id"] = u.camera_id;
+  x["known_to_studio"] = u.known_to_studio;
+  x["boot_id"] = u.boot_id;
+  x["hostname"] = u.hostname;
+  x["software_version"] = u.software_version;
+  x["source_kind"] = u.source_kind;
+  x["mode"] = ModeName(u.mode);
+  x["live"] = now_ns - u.last_seen_ns < kLiveNs;
+  x["last_seen_s_ago"] = static_cast<double>(now_ns - u.last_seen_ns) * 1e-9;
+  x["fps"] = u.fps;
+  x["nominal_fps"] = u.nominal_fps;
+  x["recorded"] = u.recorded;
+  x["feature_frames"] = u.feature_frames;
+  x["duplicates"] = u.duplicates;
+  x["reordered"] = u.reordered;
+  x["through"] = u.through;
+  x["highest"] = u.highest;
+  x["missing"] = u.missing;
+  x["abandoned_lost"] = u.abandoned_lost;
+  x["hellos"] = u.hellos;
+  x["restarts"] = u.restarts;
+  if (u.last_restart_gap_s) {
+    x["last_restart_gap_s"] = *u.last_restart_gap_s;
+    x["last_restart_unsettled"] = u.last_restart_unsettled;
+  }
+  if (u.clock_offset_ms) x["clock_offset_ms"] = *u.clock_offset_ms;
+  x["latency_spread_ms"] = u.latency_ms_max;
+  x["connected_after_s"] = u.connected_after_s;
+  if (u.stats) {
+    x["unit_messages_dropped"] = u.stats->messages_dropped();
+    x["unit_messages_unconfirmed"] = u.stats->messages_unconfirmed();
+    x["unit_frames_dropped"] = u.stats->frames_dropped();
+    x["unit_send_queue_depth"] = u.stats->send_queue_depth();
+    x["unit_reconnects"] = u.stats->reconnects();
+    if (u.stats->has_temperature()) x["temperature_c"] = u.stats->temperature_c();
+  }
+  return x;
+}
+
 }  // namespace
 
 nlohmann::json StatusJson(const Ingest& ingest, const ServeCounters& c, const std::vector<CaptureMark>& captures) {
@@ -48,44 +91,8 @@ nlohmann::json StatusJson(const Ingest& ingest, const ServeCounters& c, const st
   uint64_t missing = 0;
   int live = 0;
   for (const auto& [id, u] : ingest.units()) {
-    nlohmann::json x;
-    x["unit_id"] = id;
-    x["camera_id"] = u.camera_id;
-    x["known_to_studio"] = u.known_to_studio;
-    x["boot_id"] = u.boot_id;
-    x["hostname"] = u.hostname;
-    x["software_version"] = u.software_version;
-    x["source_kind"] = u.source_kind;
-    x["mode"] = ModeName(u.mode);
-    x["live"] = c.now_ns - u.last_seen_ns < kLiveNs;
+    nlohmann::json x = UnitJson(u, c.now_ns);
     live += x["live"].get<bool>() ? 1 : 0;
-    x["last_seen_s_ago"] = static_cast<double>(c.now_ns - u.last_seen_ns) * 1e-9;
-    x["fps"] = u.fps;
-    x["nominal_fps"] = u.nominal_fps;
-    x["recorded"] = u.recorded;
-    x["feature_frames"] = u.feature_frames;
-    x["duplicates"] = u.duplicates;
-    x["reordered"] = u.reordered;
-    x["through"] = u.through;
-    x["highest"] = u.highest;
-    x["missing"] = u.missing;
-    x["abandoned_lost"] = u.abandoned_lost;
-    x["hellos"] = u.hellos;
-    x["restarts"] = u.restarts;
-    if (u.last_restart_gap_s) {
-      x["last_restart_gap_s"] = *u.last_restart_gap_s;
-      x["last_restart_unsettled"] = u.last_restart_unsettled;
-    }
-    if (u.clock_offset_ms) x["clock_offset_ms"] = *u.clock_offset_ms;
-    x["latency_spread_ms"] = u.latency_ms_max;
-    if (u.stats) {
-      x["unit_messages_dropped"] = u.stats->messages_dropped();
-      x["unit_messages_unconfirmed"] = u.stats->messages_unconfirmed();
-      x["unit_frames_dropped"] = u.stats->frames_dropped();
-      x["unit_send_queue_depth"] = u.stats->send_queue_depth();
-      x["unit_reconnects"] = u.stats->reconnects();
-      if (u.stats->has_temperature()) x["temperature_c"] = u.stats->temperature_c();
-    }
     missing += u.missing;
     units.push_back(std::move(x));
   }

@@ -102,6 +102,24 @@ TEST(Envelope, InvalidPayloadsAreNamed) {
   EXPECT_EQ(RoundTrip(bad_index, &why), DecodeStatus::kInvalidPayload);
   EXPECT_NE(why.find("point index 4"), std::string::npos) << why;
 
+  v1::Envelope repeated_index = MakeFeatureFrame(1);
+  for (int i = 0; i < 4; ++i) repeated_index.mutable_features()->mutable_pattern()->add_point_index(i == 3 ? 1 : i);
+  EXPECT_EQ(RoundTrip(repeated_index, &why), DecodeStatus::kInvalidPayload);
+  EXPECT_NE(why.find("point index 1 appears more than once"), std::string::npos) << why;
+  v1::Envelope partial = MakeFeatureFrame(1);  // the same indices in another order, each once: valid
+  for (int i : {3, 0, 2, 1}) partial.mutable_features()->mutable_pattern()->add_point_index(i);
+  EXPECT_EQ(RoundTrip(partial, &why), DecodeStatus::kOk) << why;
+
+  for (double q : {-0.01, 1.01}) {
+    v1::Envelope bad_quality = MakeFeatureFrame(1);
+    bad_quality.mutable_features()->mutable_markers(0)->set_quality(q);
+    EXPECT_EQ(RoundTrip(bad_quality, &why), DecodeStatus::kInvalidPayload) << q;
+    EXPECT_NE(why.find("marker 0 quality"), std::string::npos) << why;
+  }
+  v1::Envelope edge_quality = MakeFeatureFrame(1);
+  edge_quality.mutable_features()->mutable_markers(0)->set_quality(1.0);
+  EXPECT_EQ(RoundTrip(edge_quality, &why), DecodeStatus::kOk) << why;
+
   v1::Envelope no_kind;
   FillHeader("w0", 1, 1, 1, no_kind.mutable_header());
   no_kind.mutable_command()->set_command_id(5);

@@ -15,42 +15,25 @@
 #include "sim/render/bracket.h"
 #include "host/lights/synthetic_lights.h"
 #include "sim/render/probe_renderer.h"
+#include "tests/host/probe/two_lamp_probe.h"
 
 namespace lightcap::probe {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
 // The default probe lens at a quarter of its resolution (1500 × 1000), looking straight up.
-CameraIntrinsics Probe() { return DownscaledIntrinsics(lights::SyntheticProbeCamera(), 4); }
-
-Eigen::Vector3d At(double azimuth, double elevation, double d) {
-  return d * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
-                             std::sin(elevation));
-}
+CameraIntrinsics Probe() { return test_scene::Probe(4); }
 
 // Two lamps (pixel radiance 40 and 2) over a dim studio (1e-3): 15 stops from the background to the bright lamp.
 struct Scene {
   cv::Mat radiance;
   std::vector<sim::ProbeLampStats> stats;
-  std::vector<double> pixel_radiance{40.0, 2.0};
+  std::vector<double> pixel_radiance{test_scene::kLampPixelRadiance[0], test_scene::kLampPixelRadiance[1]};
   Scene() {
-    std::vector<sim::LampEmitter> lamps(2);
-    lamps[0].center_world = At(20 * kDeg, 55 * kDeg, 3.0);
-    lamps[1].center_world = At(230 * kDeg, 40 * kDeg, 3.5);
-    for (sim::LampEmitter& l : lamps) {
-      l.radius_m = 0.1;
-      l.brightness = 1.0;
-    }
     sim::ProbeEnvironment env;
     env.zenith_rgb = Eigen::Vector3d::Constant(1e-3);
     env.horizon_rgb = Eigen::Vector3d::Constant(0.8e-3);
     env.floor_rgb = Eigen::Vector3d::Constant(0.5e-3);
-    sim::ProbeRenderOptions o;
-    o.max_field_angle_rad = 95 * kDeg;
-    sim::RenderProbeHdr(Probe(), Rigid3d(), lamps, env, {}, 1, o, &stats);  // the footprints' areas
-    for (std::size_t k = 0; k < lamps.size(); ++k) lamps[k].brightness = pixel_radiance[k] * stats[k].coverage_px;
-    radiance = sim::RenderProbeHdr(Probe(), Rigid3d(), lamps, env, {}, 1, o, &stats);
+    radiance = test_scene::TwoLampRadiance(Probe(), env, &stats);
   }
 };
 

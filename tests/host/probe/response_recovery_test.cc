@@ -19,41 +19,26 @@
 #include "sim/render/bracket.h"
 #include "host/lights/synthetic_lights.h"
 #include "sim/render/probe_renderer.h"
+#include "tests/host/probe/two_lamp_probe.h"
 #include "tests/testing/test_support.h"
 
 namespace lightcap::probe {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
 // The default probe lens at an eighth of its resolution (750 × 500), looking straight up.
-CameraIntrinsics Probe() { return DownscaledIntrinsics(lights::SyntheticProbeCamera(), 8); }
+CameraIntrinsics Probe() { return test_scene::Probe(8); }
 
-Eigen::Vector3d At(double azimuth, double elevation, double d) {
-  return d * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
-                             std::sin(elevation));
-}
-
-// Two lamps (pixel radiance 40 and 2, as in hdr_merge_test) over a studio from 2.5e-4 (floor) to 2e-3 (zenith).
+// The two lamps of hdr_merge_test over a studio from 2.5e-4 (floor) to 2e-3 (zenith).
 cv::Mat Radiance() {
   static const cv::Mat r = [] {
-    std::vector<sim::LampEmitter> lamps(2);
-    lamps[0].center_world = At(20 * kDeg, 55 * kDeg, 3.0);
-    lamps[1].center_world = At(230 * kDeg, 40 * kDeg, 3.5);
-    std::vector<sim::ProbeLampStats> stats;
-    for (sim::LampEmitter& l : lamps) l.radius_m = 0.1, l.brightness = 1.0;
     sim::ProbeEnvironment env;
     // A bright grid, a dark floor: 3 stops, more than a bracket step, as a studio has (a background within one
     // stop would leave half of every 2-stop step of the curve to the lamps' edges). A little colour too.
     env.zenith_rgb = Eigen::Vector3d(2e-3, 1.8e-3, 1.6e-3);
     env.horizon_rgb = Eigen::Vector3d::Constant(0.6e-3);
     env.floor_rgb = Eigen::Vector3d(2.5e-4, 3e-4, 3.5e-4);
-    sim::ProbeRenderOptions o;
-    o.max_field_angle_rad = 95 * kDeg;
-    sim::RenderProbeHdr(Probe(), Rigid3d(), lamps, env, {}, 1, o, &stats);
-    const double pixel_radiance[2] = {40.0, 2.0};
-    for (std::size_t k = 0; k < 2; ++k) lamps[k].brightness = pixel_radiance[k] * stats[k].coverage_px;
-    return sim::RenderProbeHdr(Probe(), Rigid3d(), lamps, env, {}, 1, o, &stats);
+    std::vector<sim::ProbeLampStats> stats;
+    return test_scene::TwoLampRadiance(Probe(), env, &stats);
   }();
   return r;
 }
