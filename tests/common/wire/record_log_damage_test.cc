@@ -15,6 +15,7 @@
 
 #include "common/session/session_log.h"
 #include "common/wire/record_log.h"
+#include "tests/common/wire/record_log_testing.h"
 #include "tests/testing/test_support.h"
 
 namespace lightcap::wire {
@@ -67,17 +68,7 @@ std::vector<uint64_t> WriteRecords(const fs::path& path, int count, int first = 
   return offsets;
 }
 
-std::vector<std::string> ReadAll(const fs::path& path, RecordLogStats* stats, std::string* summary = nullptr) {
-  RecordReader reader;
-  std::string why;
-  EXPECT_TRUE(reader.Open(path, &why)) << why;
-  std::vector<std::string> out;
-  std::string payload;
-  while (reader.Next(&payload)) out.push_back(payload);
-  *stats = reader.stats();
-  if (summary != nullptr) *summary = reader.Summary();
-  return out;
-}
+using log_testing::ReadAll;
 
 std::vector<std::string> Payloads(int from, int to, int except = -1) {
   std::vector<std::string> out;
@@ -91,6 +82,17 @@ std::vector<fs::path> DamagedCopies(const fs::path& log) {
   for (const fs::directory_entry& e : fs::directory_iterator(log.parent_path()))
     if (e.path().filename().string().rfind(log.filename().string() + ".damaged-", 0) == 0) out.push_back(e.path());
   return out;
+}
+
+// Opening `log` (= clean + tail) with `writer` cuts the tail after copying it aside byte for byte.
+void ExpectOpenSetsAside(const fs::path& log, const std::string& tail, const std::string& clean, RecordWriter* writer) {
+  std::string why;
+  RecordLogResume resume;
+  ASSERT_TRUE(writer->Open(log, {}, &why, &resume)) << why;
+  EXPECT_EQ(resume.torn_bytes_dropped, tail.size());
+  ASSERT_FALSE(resume.set_aside.empty());
+  EXPECT_EQ(ReadBytes(resume.set_aside), tail);
+  EXPECT_EQ(ReadBytes(log), clean);
 }
 
 // The documented rule, walked naively (a fresh CRC per candidate): the reference for the reader.
@@ -272,13 +274,8 @@ TEST(RecordLogDamage, GarbageTailIsSetAsideExactly) {
   EXPECT_EQ(stats.torn_tail_bytes, garbage.size());
   {
     RecordWriter writer;
+    ExpectOpenSetsAside(log, garbage, clean, &writer);
     std::string why;
-    RecordLogResume resume;
-    ASSERT_TRUE(writer.Open(log, {}, &why, &resume)) << why;
-    EXPECT_EQ(resume.torn_bytes_dropped, garbage.size());
-    ASSERT_FALSE(resume.set_aside.empty());
-    EXPECT_EQ(ReadBytes(resume.set_aside), garbage);
-    EXPECT_EQ(ReadBytes(log), clean);
     ASSERT_TRUE(writer.Append(Payload(200), &why)) << why;
   }
   EXPECT_EQ(ReadAll(log, &stats), Payloads(0, 201));
@@ -293,13 +290,7 @@ TEST(RecordLogDamage, SmallGarbageThatIsNotATornRecordIsSetAside) {
   const std::string garbage = "this is not a record, just text";  // length field "this" > kMaxRecordBytes
   WriteBytes(log, clean + garbage);
   RecordWriter writer;
-  std::string why;
-  RecordLogResume resume;
-  ASSERT_TRUE(writer.Open(log, {}, &why, &resume)) << why;
-  EXPECT_EQ(resume.torn_bytes_dropped, garbage.size());
-  ASSERT_FALSE(resume.set_aside.empty());
-  EXPECT_EQ(ReadBytes(resume.set_aside), garbage);
-  EXPECT_EQ(ReadBytes(log), clean);
+  ExpectOpenSetsAside(log, garbage, clean, &writer);
 }
 
 // A tail that cannot be copied aside is not cut: Open fails and the file is untouched. (A 240-character log name

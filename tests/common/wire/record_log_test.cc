@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/common/wire/record_log_testing.h"
 #include "tests/testing/test_support.h"
 
 namespace lightcap::wire {
@@ -20,16 +21,7 @@ namespace fs = std::filesystem;
 
 std::string Payload(int i) { return "record-" + std::to_string(i) + std::string(static_cast<size_t>(i % 17), 'x'); }
 
-std::vector<std::string> ReadAll(const fs::path& path, RecordLogStats* stats = nullptr) {
-  RecordReader reader;
-  std::string why;
-  EXPECT_TRUE(reader.Open(path, &why)) << why;
-  std::vector<std::string> out;
-  std::string payload;
-  while (reader.Next(&payload)) out.push_back(payload);
-  if (stats != nullptr) *stats = reader.stats();
-  return out;
-}
+using log_testing::ReadAll;
 
 void WriteRecords(const fs::path& path, int count) {
   RecordWriter writer;
