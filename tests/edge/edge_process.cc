@@ -78,10 +78,10 @@ std::string Process::Output() const {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-void WriteKeypair(const std::filesystem::path& dir, const std::string& name) {
+net::CurveKeypair WriteKeypair(const std::filesystem::path& dir, const std::string& name) {
   std::filesystem::remove(dir / (name + ".key"));  // a test may make a key again; the library never overwrites
   std::filesystem::remove(dir / (name + ".pub"));
-  net::WriteCurveKeypair(dir / name);
+  return net::WriteCurveKeypair(dir / name);
 }
 
 std::unique_ptr<Process> StartReceiver(const std::filesystem::path& dir, const ReceiverOptions& options,

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/net/curve.h"
 #include "proto/lightcap/v1/wire.pb.h"
 
 namespace lightcap::edge::testing {
@@ -40,8 +41,8 @@ std::string ReceiverBinary();  // lightcap-test-receiver of this build
 // The emulator command line prefix ("" natively, "qemu-aarch64 -L <sysroot> " in the aarch64 build).
 std::string EmulatorPrefix();
 
-// Writes a new CURVE keypair as <dir>/<name>.key (0600) and .pub (net::WriteCurveKeypair), replacing any.
-void WriteKeypair(const std::filesystem::path& dir, const std::string& name);
+// Writes a new CURVE keypair as <dir>/<name>.key (0600) and .pub (net::WriteCurveKeypair), replacing any; returns the keys.
+net::CurveKeypair WriteKeypair(const std::filesystem::path& dir, const std::string& name);
 
 // Starts the receiver: log at dir/receiver.log, binding `bind`; returns its endpoint (waits for the endpoint file).
 struct ReceiverOptions {

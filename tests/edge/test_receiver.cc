@@ -45,13 +45,6 @@ void OnSignal(int) { g_stop = true; }
   std::exit(2);
 }
 
-std::string ReadKeyFile(const std::string& path, lightcap::net::CurveKeyKind kind) {
-  try {
-    return lightcap::net::ReadCurveKey(path, kind);
-  } catch (const lightcap::InputError& e) {
-    Die(e.what());
-  }
-}
 
 struct Stream {
   uint64_t through = 0;
@@ -148,7 +141,7 @@ void SendSetMode(void* router, const std::string& identity, const std::string& s
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int Run(int argc, char** argv) {
   std::string log_path, endpoint_file, bind = "tcp://127.0.0.1:*", server_secret;
   std::set<std::string> allowed;
   int receipt_ms = 20;
@@ -167,9 +160,9 @@ int main(int argc, char** argv) {
     else if (arg == "--bind")
       bind = value();
     else if (arg == "--server-secret")
-      server_secret = ReadKeyFile(value(), lightcap::net::CurveKeyKind::kSecret);
+      server_secret = lightcap::net::ReadCurveKey(value(), lightcap::net::CurveKeyKind::kSecret);
     else if (arg == "--allow")
-      allowed.insert(ReadKeyFile(value(), lightcap::net::CurveKeyKind::kPublic));
+      allowed.insert(lightcap::net::ReadCurveKey(value(), lightcap::net::CurveKeyKind::kPublic));
     else if (arg == "--receipt-ms")
       receipt_ms = std::stoi(value());
     else if (arg == "--commands")
@@ -203,13 +196,7 @@ int main(int argc, char** argv) {
   void* context = zmq_ctx_new();
   // With keys: CURVE clients whose public key is allowed pass (user id = their Z85 key), others are refused.
   std::unique_ptr<lightcap::net::ZapAuthenticator> zap;
-  if (!server_secret.empty()) {
-    try {
-      zap = std::make_unique<lightcap::net::ZapAuthenticator>(context, allowed);
-    } catch (const lightcap::InputError& e) {
-      Die(e.what());
-    }
-  }
+  if (!server_secret.empty()) zap = std::make_unique<lightcap::net::ZapAuthenticator>(context, allowed);
   void* router = zmq_socket(context, ZMQ_ROUTER);
   int one = 1, linger = 0;
   zmq_setsockopt(router, ZMQ_ROUTER_HANDOVER, &one, sizeof one);
@@ -228,11 +215,7 @@ int main(int argc, char** argv) {
   char endpoint[256];
   size_t endpoint_size = sizeof endpoint;
   zmq_getsockopt(router, ZMQ_LAST_ENDPOINT, endpoint, &endpoint_size);
-  try {
-    lightcap::WriteTextFileAtomically(endpoint_file, std::string(endpoint) + "\n");
-  } catch (const lightcap::InputError& e) {
-    Die(e.what());
-  }
+  lightcap::WriteTextFileAtomically(endpoint_file, std::string(endpoint) + "\n");
 
   std::ofstream arrivals;
   if (!arrivals_path.empty()) {
@@ -305,4 +288,13 @@ int main(int argc, char** argv) {
   zap.reset();  // its socket closed before the context ends
   zmq_ctx_term(context);
   return 0;
+}
+
+// Bad keys, an unbindable ZAP endpoint or an unwritable endpoint file: one line, exit 2.
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const lightcap::InputError& e) {
+    Die(e.what());
+  }
 }

@@ -41,10 +41,7 @@ class ServeTest : public ::testing::Test {
                        "cameras:\n";
     for (int i = 0; i < n; ++i) {
       const std::string u = "u" + std::to_string(i);
-      edge::testing::WriteKeypair(dir_, u);
-      std::ifstream in(dir_ / (u + ".pub"));
-      std::string key;
-      in >> key;
+      const std::string key = edge::testing::WriteKeypair(dir_, u).public_z85;
       yaml += "  - id: w" + std::to_string(i) + "\n    role: witness\n    unit_id: " + u +
               "\n    curve_public_key: \"" + key +
               "\"\n    intrinsics: {model: pinhole_brown_conrady, image_width: 320, image_height: 240}\n";
