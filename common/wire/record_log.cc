@@ -12,6 +12,8 @@
 #include <cstring>
 #include <vector>
 
+#include "common/wire/envelope.h"  // RealtimeNowNs
+
 namespace lightcap::wire {
 namespace {
 
@@ -87,11 +89,6 @@ uint32_t GetU32(const unsigned char* in) {
   return uint32_t{in[0]} | (uint32_t{in[1]} << 8) | (uint32_t{in[2]} << 16) | (uint32_t{in[3]} << 24);
 }
 
-int64_t RealtimeNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 int64_t MonotonicNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
@@ -142,7 +139,7 @@ bool IsOneTornRecord(int fd, uint64_t from, uint64_t size) {
 bool SetAside(int fd, const std::filesystem::path& path, uint64_t from, uint64_t size,
               std::filesystem::path* copy, std::string* why) {
   int out = -1;
-  for (int64_t ns = RealtimeNs(), attempt = 0; out < 0 && attempt < 100; ++attempt, ++ns) {
+  for (int64_t ns = RealtimeNowNs(), attempt = 0; out < 0 && attempt < 100; ++attempt, ++ns) {
     *copy = path.string() + ".damaged-" + std::to_string(ns);
     out = ::open(copy->c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     if (out < 0 && errno != EEXIST) break;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 #include <map>
 #include <regex>
 #include <set>
@@ -129,20 +130,29 @@ class ServeTest : public ::testing::Test {
     return nlohmann::json::parse(Ctl("status --json"));
   }
 
-  // Waits (≤ 15 s) until `n` units are live — and, with `streaming`, have sent FeatureFrames.
-  bool WaitForUnits(int n, bool streaming) {
+  // Polls the status (≤ 15 s) until `done(status)`; a failure naming `what` when it never is.
+  bool WaitForStatus(const std::function<bool(const nlohmann::json&)>& done, const std::string& what) {
     const auto deadline = std::chrono::steady_clock::now() + 15s;
     nlohmann::json s;
     while (std::chrono::steady_clock::now() < deadline) {
       s = Status();
-      int ready = 0;
-      for (const auto& u : s["units"])
-        ready += u["live"].get<bool>() && (!streaming || u["feature_frames"].get<uint64_t>() > 0);
-      if (ready == n) return true;
+      if (done(s)) return true;
       std::this_thread::sleep_for(50ms);
     }
-    ADD_FAILURE() << "not all " << n << " units " << (streaming ? "streaming" : "live") << ": " << s.dump(2);
+    ADD_FAILURE() << "waited 15 s for " << what << ": " << s.dump(2);
     return false;
+  }
+
+  // Waits until `n` units are live — and, with `streaming`, have sent FeatureFrames.
+  bool WaitForUnits(int n, bool streaming) {
+    return WaitForStatus(
+        [&](const nlohmann::json& s) {
+          int ready = 0;
+          for (const auto& u : s["units"])
+            ready += u["live"].get<bool>() && (!streaming || u["feature_frames"].get<uint64_t>() > 0);
+          return ready == n;
+        },
+        std::to_string(n) + (streaming ? " units streaming" : " units live"));
   }
 
   std::filesystem::path session() const { return dir_ / "session"; }
@@ -218,15 +228,15 @@ TEST_F(ServeTest, RestartedUnitReconnectsWithinASecondAndTheGapIsReported) {
   const int64_t restart_ns = wire::RealtimeNowNs();
   auto u0b = StartUnit("u0", "u0", 30, 1);
   // Until the host has seen the new run (the timing is asserted below from the log), then a little streaming.
-  nlohmann::json status;
-  for (int i = 0; i < 300; ++i, std::this_thread::sleep_for(50ms)) {
-    status = Status();
-    bool restarted = false;
-    for (const nlohmann::json& u : status["units"]) restarted |= u["unit_id"] == "u0" && u["restarts"] == 1;
-    if (restarted) break;
-  }
+  EXPECT_TRUE(WaitForStatus(
+      [](const nlohmann::json& s) {
+        for (const nlohmann::json& u : s["units"])
+          if (u["unit_id"] == "u0" && u["restarts"] == 1) return true;
+        return false;
+      },
+      "u0's restart"));
   std::this_thread::sleep_for(500ms);
-  status = Status();
+  const nlohmann::json status = Status();
   StopUnit(*u0b);
   StopUnit(*u1);
   StopServe(*serve);
@@ -286,7 +296,9 @@ TEST_F(ServeTest, AUnitWithAWrongKeyIsRefused) {
   EXPECT_NE(stranger->Output().find("handshake failures"), std::string::npos);
   EXPECT_EQ(stranger->Output().find("handshake failures 0"), std::string::npos) << stranger->Output();
   for (const v1::SessionRecord& r : Log())
-    if (r.has_envelope()) EXPECT_EQ(r.envelope().header().unit_id(), "u0");
+    if (r.has_envelope()) {
+      EXPECT_EQ(r.envelope().header().unit_id(), "u0");
+    }
   EXPECT_NE(serve->Output().find("not in the studio's allow-list"), std::string::npos) << serve->Output();
 }
 
