@@ -1,9 +1,7 @@
 // libFuzzer target: the session-log reader (wire::RecordReader, session::SessionLogReader) and the writer's resume
 // (RecordWriter::Open) on log files made from the input (tests/fuzz/record_log_input.h; docs/wire.md "Fuzzing").
 //
-// Oracle: an independent, naive walk of the documented framing and resync rule (record_log.h: magic, then u32
-// length | u32 crc32c | payload; past a header that is not a valid record, the next offset holding a valid record
-// of 1..kMaxRecordBytes payload bytes — its CRC computed afresh here, not from prefix CRCs as the reader does)
+// Oracle: the independent, naive walk of the documented framing and resync rule (tests/fuzz/record_log_walk.h)
 // gives the records, the damaged regions and their bytes, and the torn tail. The readers must return exactly those
 // records in order (so every record returned passes its CRC), and their counters must add up to the file: magic +
 // every record + damaged bytes + torn tail = file size. Resuming the file for appending must cut exactly the torn
@@ -24,6 +22,7 @@
 #include "proto/lightcap/v1/session.pb.h"
 #include "tests/fuzz/fuzz_check.h"
 #include "tests/fuzz/record_log_input.h"
+#include "tests/fuzz/record_log_walk.h"
 
 namespace {
 
@@ -31,47 +30,8 @@ namespace fs = std::filesystem;
 namespace wire = lightcap::wire;
 using lightcap::fuzz::GetU32;
 
-struct Expected {
-  bool bad_magic = false;
-  std::vector<std::string> records;  // valid payloads in file order
-  uint64_t corrupt = 0;              // damaged regions skipped, each followed by a valid record
-  uint64_t damaged = 0;              // their bytes
-  uint64_t torn = 0;
-};
-
-// A valid record at `at`: a length of at most kMaxRecordBytes (and not 0 when resynchronising) that fits, and
-// the payload's CRC32C.
-bool RecordAt(const std::string& file, size_t at, bool allow_empty) {
-  if (file.size() - at < 8) return false;
-  const uint32_t length = GetU32(file, at);
-  if (length > wire::kMaxRecordBytes || length > file.size() - at - 8 || (length == 0 && !allow_empty)) return false;
-  return wire::Crc32c(file.data() + at + 8, length) == GetU32(file, at + 4);
-}
-
-Expected Walk(const std::string& file) {
-  Expected e;
-  if (file.size() < 8 || std::memcmp(file.data(), wire::kRecordLogMagic, 8) != 0) {
-    e.bad_magic = true;
-    return e;
-  }
-  for (size_t at = 8; at < file.size();) {
-    if (RecordAt(file, at, true)) {
-      e.records.push_back(file.substr(at + 8, GetU32(file, at)));
-      at += 8 + size_t{GetU32(file, at)};
-      continue;
-    }
-    size_t next = at + 1;
-    while (next < file.size() && !RecordAt(file, next, false)) ++next;
-    if (next >= file.size()) {
-      e.torn = file.size() - at;  // no valid record after this header
-      break;
-    }
-    ++e.corrupt;
-    e.damaged += next - at;
-    at = next;
-  }
-  return e;
-}
+using Expected = lightcap::fuzz::LogWalk;
+using lightcap::fuzz::Walk;
 
 // Whether RecordWriter::Open must copy the torn tail aside before cutting it: unless it is the start of one
 // record (< 8 bytes, or a header whose length runs past the end) of at most kTornTailDropLimit bytes.

@@ -16,6 +16,7 @@
 #include "common/session/session_log.h"
 #include "common/wire/record_log.h"
 #include "tests/common/wire/record_log_testing.h"
+#include "tests/fuzz/record_log_walk.h"
 #include "tests/testing/test_support.h"
 
 namespace lightcap::wire {
@@ -40,10 +41,7 @@ void WriteBytes(const fs::path& path, const std::string& bytes) {
   ASSERT_TRUE(out.good());
 }
 
-uint32_t GetU32(const std::string& s, uint64_t at) {
-  const auto* p = reinterpret_cast<const unsigned char*>(s.data() + at);
-  return uint32_t{p[0]} | (uint32_t{p[1]} << 8) | (uint32_t{p[2]} << 16) | (uint32_t{p[3]} << 24);
-}
+using fuzz::GetU32;
 
 void PutU32(uint32_t v, std::string* s, uint64_t at) {
   for (int i = 0; i < 4; ++i) (*s)[at + static_cast<uint64_t>(i)] = static_cast<char>((v >> (8 * i)) & 0xffu);
@@ -93,40 +91,6 @@ void ExpectOpenSetsAside(const fs::path& log, const std::string& tail, const std
   ASSERT_FALSE(resume.set_aside.empty());
   EXPECT_EQ(ReadBytes(resume.set_aside), tail);
   EXPECT_EQ(ReadBytes(log), clean);
-}
-
-// The documented rule, walked naively (a fresh CRC per candidate): the reference for the reader.
-struct Walked {
-  std::vector<std::string> records;
-  uint64_t corrupt = 0, damaged = 0, torn = 0;
-};
-
-bool RecordAt(const std::string& f, uint64_t at, bool allow_empty) {
-  if (f.size() - at < 8) return false;
-  const uint32_t length = GetU32(f, at);
-  if (length > kMaxRecordBytes || length > f.size() - at - 8 || (length == 0 && !allow_empty)) return false;
-  return Crc32c(f.data() + at + 8, length) == GetU32(f, at + 4);
-}
-
-Walked Walk(const std::string& f) {
-  Walked w;
-  for (uint64_t at = 8; at < f.size();) {
-    if (RecordAt(f, at, true)) {
-      w.records.push_back(f.substr(at + 8, GetU32(f, at)));
-      at += 8 + uint64_t{GetU32(f, at)};
-      continue;
-    }
-    uint64_t q = at + 1;
-    while (q < f.size() && !RecordAt(f, q, false)) ++q;
-    if (q >= f.size()) {
-      w.torn = f.size() - at;
-      break;
-    }
-    ++w.corrupt;
-    w.damaged += q - at;
-    at = q;
-  }
-  return w;
 }
 
 // (a) A damaged length field in the middle of 1000 records costs that record only; a reopen keeps everything.
@@ -342,7 +306,7 @@ TEST(RecordLogDamage, ReaderMatchesTheNaiveWalkOnRandomDamage) {
     if (uniform(4) == 0) file.resize(8 + uniform(file.size() - 8));
     const fs::path log = dir / ("trial-" + std::to_string(trial) + ".lclog");
     WriteBytes(log, file);
-    const Walked want = Walk(file);
+    const fuzz::LogWalk want = fuzz::Walk(file);  // the documented rule, walked naively
     RecordLogStats stats;
     ASSERT_EQ(ReadAll(log, &stats), want.records) << "trial " << trial;
     ASSERT_EQ(stats.corrupt_records, want.corrupt) << "trial " << trial;
