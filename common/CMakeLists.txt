@@ -9,7 +9,8 @@ set(wire_sources wire/envelope.cc wire/record_log.cc)
 set(image_sources image/yuv.cc)
 set(session_sources session/yaml_fields.cc session/session_folder.cc session/session_log.cc session/probe_files.cc session/truth.cc
     session/handeye_files.cc session/response_file.cc)
-set(pattern_sources pattern/pattern_detector.cc pattern/circle_grid_detector.cc pattern/chessboard_detector.cc)
+set(pattern_sources pattern/pattern_detector.cc pattern/circle_grid_detector.cc pattern/chessboard_detector.cc
+    pattern/pattern_verify.cc)
 
 lightcap_add_library(common
   SOURCES ${base_sources} ${geometry_sources} ${camera_sources} ${studio_sources} ${io_sources} ${wire_sources}

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/pattern/pattern_detector.h"
+#include "common/pattern/pattern_verify.h"
 
 namespace lightcap {
 namespace {
@@ -32,7 +33,18 @@ PatternDetection DetectChessboard(const cv::Mat& grey, const CalibrationPattern&
   PatternDetection out;
   const cv::Size size = pattern.PatternSize();
   std::vector<cv::Point2f> corners;
-  std::string error;
+  std::string error, rejected;
+  // A detection that fails the appearance check is dropped (the next detector is tried) and its reason kept.
+  const auto accept = [&](PatternDetectionMethod method) {
+    if (options.verify_appearance) {
+      const PatternAppearance a = VerifyChessboardAppearance(grey, pattern, corners);
+      if (!a.ok) {
+        rejected = a.why;
+        return;
+      }
+    }
+    out.method = method;
+  };
   try {
     // OpenCV's samples/cpp/calibration.cpp, flags and refinement included, so results compare with its output.
     if (cv::findChessboardCorners(
@@ -45,13 +57,14 @@ PatternDetection DetectChessboard(const cv::Mat& grey, const CalibrationPattern&
                            : options.max_subpix_half_window;
       cv::cornerSubPix(grey, corners, cv::Size(half, half), cv::Size(-1, -1),
                        cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 1e-4));
-      out.method = PatternDetectionMethod::kOpenCvChessboard;
-    } else if (options.use_fallbacks) {
+      accept(PatternDetectionMethod::kOpenCvChessboard);
+    }
+    if (out.method == PatternDetectionMethod::kNone && options.use_fallbacks) {
       corners.clear();
       if (cv::findChessboardCornersSB(grey, size, corners,
                                       cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY) &&
           static_cast<int>(corners.size()) == size.area()) {
-        out.method = PatternDetectionMethod::kSectorChessboard;
+        accept(PatternDetectionMethod::kSectorChessboard);
       }
     }
   } catch (const cv::Exception& e) {
@@ -62,6 +75,7 @@ PatternDetection DetectChessboard(const cv::Mat& grey, const CalibrationPattern&
     out.message = "no " + std::to_string(pattern.cols) + "x" + std::to_string(pattern.rows) +
                   " chessboard (inner corners) found (tried opencv_chessboard" +
                   (options.use_fallbacks ? ", sector_chessboard)" : ")");
+    if (!rejected.empty()) out.message += "; rejected: " + rejected;
     if (!error.empty()) out.message += "; OpenCV: " + error;
     return out;
   }

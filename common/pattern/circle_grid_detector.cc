@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/pattern/pattern_detector.h"
+#include "common/pattern/pattern_verify.h"
 
 namespace lightcap {
 namespace {
@@ -158,7 +159,7 @@ PatternDetection DetectCircleGrid(const cv::Mat& grey, const CalibrationPattern&
   PatternDetection out;
   const cv::Size size = pattern.PatternSize();
   std::vector<cv::Point2f> centers;
-  std::string error;
+  std::string error, rejected;
   std::vector<std::string> tried;
   struct Attempt {
     PatternDetectionMethod method;
@@ -180,10 +181,16 @@ PatternDetection DetectCircleGrid(const cv::Mat& grey, const CalibrationPattern&
                                                       ? ScaledBlobDetector(grey.size(), pattern.NumPoints(), a.dark)
                                                       : cv::Ptr<cv::FeatureDetector>(cv::SimpleBlobDetector::create());
     tried.push_back(PatternDetectionMethodName(a.method));
-    if (TryFind(grey, size, a.flags, detector, &centers, &error)) {
-      out.method = a.method;
-      break;
+    if (!TryFind(grey, size, a.flags, detector, &centers, &error)) continue;
+    if (options.verify_appearance) {
+      const PatternAppearance check = VerifyCircleGridAppearance(grey, pattern, centers, a.dark);
+      if (!check.ok) {  // a lattice of something else: the next detector may still find the real grid
+        rejected = check.why;
+        continue;
+      }
     }
+    out.method = a.method;
+    break;
   }
   if (out.method == PatternDetectionMethod::kNone) {
     out.message = "no " + std::to_string(pattern.cols) + "x" + std::to_string(pattern.rows) +
@@ -194,6 +201,7 @@ PatternDetection DetectCircleGrid(const cv::Mat& grey, const CalibrationPattern&
       last = t;
     }
     out.message += ")";
+    if (!rejected.empty()) out.message += "; rejected: " + rejected;
     if (!error.empty()) out.message += "; OpenCV: " + error;
     return out;
   }

@@ -9,6 +9,9 @@
 //            circles of ≤ 80 px diameter, and start at 25 px²), then the same with CALIB_CB_CLUSTERING (robust to
 //            strong perspective), then the image inverted (white circles on black);
 //   chessboard: cv::findChessboardCornersSB (EXHAUSTIVE | ACCURACY), robust to blur and strong distortion.
+// Every detection is then checked against the pattern's appearance (pattern_verify.h: saddles and alternating
+// squares for a chessboard, dark discs of the printed diameter for circles); one that fails is not returned (the
+// next fallback is tried) and the message says why, so that a lattice of something else never calibrates.
 // Circle centres can then be refined on the grey image (PatternDetectorOptions::refine_circle_centers): an
 // intensity-weighted centroid of each circle's darkness, iterated on a window re-centred on the estimate, which uses
 // the anti-aliased edge pixels that the binary blob contours of OpenCV throw away.
@@ -49,6 +52,8 @@ const char* PatternDetectionMethodName(PatternDetectionMethod method);
 struct PatternDetectorOptions {
   // Try the fallbacks of the file comment when OpenCV's reference path finds nothing.
   bool use_fallbacks = true;
+  // Check each detection against the pattern's appearance (file comment). Off = OpenCV's answer as it is.
+  bool verify_appearance = true;
   // Refine circle centres by the grey-level centroid (file comment). Off = OpenCV's blob centres unchanged.
   bool refine_circle_centers = true;
   // Chessboard: cornerSubPix half-window (pixels) is min(this, 0.4 × the smallest distance between neighbouring
@@ -76,7 +81,9 @@ struct PatternDetection {
   double refinement_rms_shift_px = 0.0;
   int num_refinements_rejected = 0;
   // Why nothing was found (found = false), in one line, e.g. "no 4x11 asymmetric circle grid found (tried
-  // opencv_circles, scaled_blob_circles, clustering_circles, inverted_circles)".
+  // opencv_circles, scaled_blob_circles, clustering_circles, inverted_circles)", with the appearance check's
+  // reason when a detector found a lattice that is not the pattern ("…; rejected: the 9x6 'chessboard' found is
+  // not one: 50 of 54 corners are no saddle …").
   std::string message;
 };
 
