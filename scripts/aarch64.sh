@@ -14,6 +14,7 @@ scripts/deps-aarch64.sh
 
 # Paths under the checkout hash relative in ccache, so a fresh clone elsewhere (CI) reuses the cache.
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
+export CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-1}"  # see scripts/build.sh
 
 step "configure (cmake --preset aarch64)"
 cmake --preset aarch64 >/dev/null

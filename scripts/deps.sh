@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages lightcap needs natively; does nothing when they are all present (idempotent).
 # Usage: scripts/deps.sh            (build + test + bench dependencies of the native build)
-#        scripts/deps.sh fuzz       (the same plus clang and libFuzzer, for scripts/fuzz.sh)
+#        scripts/deps.sh demo       (only what lightcap and lightcap-edge build with: scripts/demo.sh)
+#        scripts/deps.sh fuzz       (the default set plus clang and libFuzzer, for scripts/fuzz.sh)
 set -euo pipefail
 
+# What the programs build with (the demo needs only these).
 packages=(
   g++ cmake ninja-build pkg-config ccache
   libeigen3-dev libopencv-dev libceres-dev libprotobuf-dev protobuf-compiler
   libzmq3-dev cppzmq-dev libcamera-dev libgphoto2-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libtinygltf-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
-  chromium
 )
+if [[ "${1:-}" != "demo" ]]; then  # the tests and benchmarks, and the browser the report test opens
+  packages+=(libgtest-dev libgmock-dev libbenchmark-dev chromium)
+fi
 if [[ "${1:-}" == "fuzz" ]]; then
   packages+=(clang-14 libclang-rt-14-dev)  # libclang-rt-14-dev holds libclang_rt.fuzzer and the sanitizer runtimes
 fi
@@ -31,7 +34,7 @@ if [[ $(id -u) -ne 0 ]]; then
 else
   SUDO=
 fi
-echo "deps: installing ${#missing[@]} missing Debian packages: ${missing[*]}"
+echo "deps: installing ${#missing[@]} missing Debian packages (a few minutes on a new machine): ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 # --no-remove: never let apt remove a package to satisfy another (it fails instead, and says why).

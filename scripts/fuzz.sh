@@ -14,6 +14,7 @@ targets=(envelope record_log)
 scripts/deps.sh fuzz
 # Paths under the checkout hash relative in ccache, so a fresh clone elsewhere (CI) reuses the cache.
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
+export CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-1}"  # see scripts/build.sh
 t0=$SECONDS
 # The libraries get coverage instrumentation and the sanitizers (fuzzer-no-link); the targets link libFuzzer.
 sanitize="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
