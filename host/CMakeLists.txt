@@ -18,13 +18,15 @@ list(APPEND lights_sources lights/blob_detector.cc)
 lightcap_find(TinyGLTF DEBIAN libtinygltf-dev)
 set(export_sources export/spot_cone.cc export/export_scene.cc export/gltf_writer.cc export/usd_writer.cc
                    export/ies_writer.cc export/json_writer.cc)
+set(render_check_sources render_check/blender_lights.cc render_check/render_check.cc
+                         render_check/render_check_analysis.cc)
 set(probe_sources probe/hdr_merge.cc)
 list(APPEND probe_sources probe/gphoto_camera.cc probe/probe_capture.cc probe/response_recovery.cc)
 lightcap_find(OpenCV DEBIAN libopencv-dev COMPONENTS photo)  # cv::createCalibrateDebevec
 set(serve_sources serve/ingest.cc serve/status.cc serve/server.cc serve/control_client.cc)
 lightcap_add_library(host
   SOURCES ${calib_sources} ${register_sources} ${report_sources} ${lights_sources} ${export_sources} ${probe_sources}
-          ${serve_sources}
+          ${serve_sources} ${render_check_sources}
   PUBLIC_DEPS lightcap::common Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
   PRIVATE_DEPS yaml-cpp cppzmq lightcap::net)
 lightcap_add_executable(lightcap
@@ -40,3 +42,11 @@ target_sources(lightcap PRIVATE cli/serve_command.cc cli/child_process.cc cli/de
 target_link_libraries(lightcap PRIVATE lightcap::net)  # demo: the CURVE keypairs
 target_link_libraries(lightcap_host PRIVATE PkgConfig::GPHOTO2 opencv_photo)  # host/probe: camera, response
 target_sources(lightcap PRIVATE cli/probe_command.cc)
+target_sources(lightcap PRIVATE cli/render_check_command.cc)
+# The Python that lightcap render-check runs inside Blender: beside the binary in the build tree
+# (FindRenderCheckScript), the source tree's copy as the last resort.
+set_property(SOURCE render_check/render_check.cc APPEND PROPERTY COMPILE_DEFINITIONS  # this file only: the others
+  LIGHTCAP_RENDER_CHECK_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/render_check/render_check.py")  # keep their ccache hits
+add_custom_command(TARGET lightcap POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different "${CMAKE_CURRENT_SOURCE_DIR}/render_check/render_check.py"
+          "$<TARGET_FILE_DIR:lightcap>/render_check.py")

@@ -10,6 +10,7 @@ packages=(
   libzmq3-dev cppzmq-dev libcamera-dev libgphoto2-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libtinygltf-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   chromium
+  blender python3-numpy  # test-only: lightcap render-check and its tests (Blender's glTF importer needs numpy)
 )
 if [[ "${1:-}" == "fuzz" ]]; then
   packages+=(clang-14 libclang-rt-14-dev)  # libclang-rt-14-dev holds libclang_rt.fuzzer and the sanitizer runtimes

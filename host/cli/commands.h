@@ -30,5 +30,6 @@ void RegisterProbeCommand(CLI::App& app, CommandAction* action);
 void RegisterServeCommand(CLI::App& app, CommandAction* action);  // serve and ctl
 void RegisterDemoCommand(CLI::App& app, CommandAction* action);
 void RegisterReplayCommand(CLI::App& app, CommandAction* action);
+void RegisterRenderCheckCommand(CLI::App& app, CommandAction* action);
 
 }  // namespace lightcap::cli

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   lightcap::cli::RegisterServeCommand(app, &action);
   lightcap::cli::RegisterDemoCommand(app, &action);
   lightcap::cli::RegisterReplayCommand(app, &action);
+  lightcap::cli::RegisterRenderCheckCommand(app, &action);
   bool known = argc < 2 || argv[1][0] == '-';
   for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->get_name() == argv[1];
   if (!known) {

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include "host/lights/light_compare.h"
@@ -269,6 +270,66 @@ void IlluminanceSection(const ReportInputs& in, LightReport* r, Page* page) {
             units + "); largest difference anywhere " + Fmt("%.3f", 100 * d.max_abs_of_peak) + " % of the peak.</p>\n");
 }
 
+
+// The Blender render check's figures and images when `lightcap render-check` has run (docs/report.md "Render
+// check"): out/render_check/render_check.json and its PNGs.
+void RenderCheckSection(const ReportInputs& in, Page* page) {
+  const std::filesystem::path dir = in.session_dir / "out" / "render_check";
+  page->Add("<h2 id=\"render-check\">Render check in Blender</h2>\n");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadBytes(dir / "render_check.json"));
+  } catch (const nlohmann::json::exception&) {
+    page->Add("<p class=\"note\">No out/render_check/render_check.json: run lightcap render-check SESSION (Blender "
+              "3.4) to render these lights in Cycles, then this report again.</p>\n");
+    return;
+  }
+  const auto num = [](const nlohmann::json& v, const char* key, double scale, const char* format) {
+    return v.is_object() && v.contains(key) && v[key].is_number() ? Fmt(format, scale * v[key].get<double>())
+                                                                   : std::string(kDash);
+  };
+  double pos = 0, dir_err = 0, cone = 0;
+  int found = 0;
+  for (const auto& l : j.value("lights", nlohmann::json::array())) {
+    found += l.value("found", false);
+    pos = std::max(pos, l.value("position_error_m", 0.0));
+    dir_err = std::max(dir_err, l.value("direction_error_deg", 0.0));
+    cone = std::max({cone, l.value("outer_cone_error_deg", 0.0), l.value("inner_cone_error_deg", 0.0)});
+  }
+  page->Add("<p>Blender " + Escape(j.value("blender_version", std::string("?"))) + " imported " +
+            std::to_string(found) + " of " + std::to_string(j.value("lights", nlohmann::json::array()).size()) +
+            " exported lights (lights.gltf, its own glTF importer): positions within " + Fmt("%.3g", pos * 1e3) +
+            " mm, beam axes within " + Fmt("%.3g", dir_err) + "&deg;, cones within " + Fmt("%.3g", cone) +
+            "&deg;. Cycles rendered a diffuse floor (direct light), a grey and a chrome ball, one light at a time "
+            "(noise-free at 1 sample). Paths: <b>gltf</b> the imported spot lights; <b>ies</b> the same lights shaped "
+            "by the IES files. " + Escape(j.value("usd_note", std::string())) + ".</p>\n");
+  page->Add("<table><tr><th class=\"l\">path</th><th>floor vs lightcap's model: points</th><th>RMS %</th>"
+            "<th>max %</th><th class=\"l\">model</th><th>floor vs truth RMS %</th><th>max %</th>"
+            "<th>grey ball vs truth RMS %</th><th>chrome ball RMS %</th></tr>\n");
+  for (const auto& [name, p] : j.value("paths", nlohmann::json::object()).items()) {
+    const auto& m = p["floor_vs_model"];
+    page->Add("<tr><td class=\"l\">" + Escape(name) + "</td><td>" + std::to_string(m.value("points", 0)) + "</td><td>" +
+              num(m, "rms_relative", 100, "%.3f") + "</td><td>" + num(m, "max_abs_relative", 100, "%.3f") +
+              "</td><td class=\"l\">" + Escape(m.value("model", std::string())) + "</td><td>" +
+              num(p["floor_vs_truth"], "rms_relative", 100, "%.3f") + "</td><td>" +
+              num(p["floor_vs_truth"], "max_abs_relative", 100, "%.3f") + "</td><td>" +
+              num(p["grey_ball_vs_truth"], "rms_relative", 100, "%.3f") + "</td><td>" +
+              num(p["chrome_ball_vs_truth"], "rms_relative", 100, "%.3f") + "</td></tr>\n");
+  }
+  page->Add("</table>\n");
+  for (const char* f : {"estimated_gltf_principal", "truth_gltf_principal", "difference_gltf_principal",
+                        "estimated_gltf_floor", "difference_gltf_floor", "difference_ies_floor"}) {
+    const std::vector<unsigned char> png = ReadBytes(dir / (std::string(f) + ".png"));
+    if (!IsPng(png)) continue;
+    const std::string name(f);
+    const std::string caption =
+        name.rfind("difference", 0) == 0
+            ? "Blender: (estimated - truth)/truth, " + name.substr(11) + " (blue -5 %, white 0, red +5 %; grey: unlit)"
+            : "Blender (Cycles): " + name;
+    page->PlotFile("plot-render-check-" + name, png, caption);
+  }
+}
+
 }  // namespace
 
 LightReport BuildLightReport(const ReportInputs& in) {
@@ -326,6 +387,7 @@ LightReport BuildLightReport(const ReportInputs& in) {
                 "Fall-off of " + l.record.id + ": " + std::to_string(l.observations.size()) + " measurements");
 
   IlluminanceSection(in, &r, &page);
+  RenderCheckSection(in, &page);
   if (!in.warnings.empty()) {
     page.Add("<h2 id=\"warnings\">Warnings of lightcap estimate</h2><ul>\n");
     for (const std::string& w : in.warnings) page.Add("<li>" + Escape(w) + "</li>\n");
