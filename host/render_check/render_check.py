@@ -194,8 +194,9 @@ def ies_peak_candela(path):
 def measure_ies_scale(job):
     """Cycles' IES texture output per candela of the file: a point light of 1 cd (4π/683 W) 1 m above the floor,
     shaped by an isotropic 1 cd IES file, one pixel straight below it; the floor's radiance ρ·E/π with E = Fac·1 lx
-    gives Fac per candela (Blender: 683 lm per W, measured in docs/exports.md). 0.0706651 in Blender 3.4.1 (docs/exports.md): measured here so that the IES path gives
-    the light the file's own candela whatever the Blender version does."""
+    gives Fac per candela (Blender: 683 lm per W, measured in docs/exports.md). 0.07066 in Blender 3.4.1
+    (docs/exports.md): measured here so that the IES path gives the light the file's own candela whatever the
+    Blender version does."""
     scene = reset_scene()
     configure_render(scene, job)
     albedo = 0.5

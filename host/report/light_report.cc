@@ -273,6 +273,8 @@ void IlluminanceSection(const ReportInputs& in, LightReport* r, Page* page) {
 
 // The Blender render check's figures and images when `lightcap render-check` has run (docs/report.md "Render
 // check"): out/render_check/render_check.json and its PNGs.
+void RenderCheckSectionOf(const nlohmann::json& j, const std::filesystem::path& dir, Page* page);
+
 void RenderCheckSection(const ReportInputs& in, Page* page) {
   const std::filesystem::path dir = in.session_dir / "out" / "render_check";
   page->Add("<h2 id=\"render-check\">Render check in Blender</h2>\n");
@@ -284,6 +286,14 @@ void RenderCheckSection(const ReportInputs& in, Page* page) {
               "3.4) to render these lights in Cycles, then this report again.</p>\n");
     return;
   }
+  try {
+    RenderCheckSectionOf(j, dir, page);
+  } catch (const nlohmann::json::exception& e) {  // a malformed file: said, not an internal error
+    page->Add("<p class=\"note\">" + Escape((dir / "render_check.json").string() + ": " + e.what()) + "</p>\n");
+  }
+}
+
+void RenderCheckSectionOf(const nlohmann::json& j, const std::filesystem::path& dir, Page* page) {
   const auto num = [](const nlohmann::json& v, const char* key, double scale, const char* format) {
     return v.is_object() && v.contains(key) && v[key].is_number() ? Fmt(format, scale * v[key].get<double>())
                                                                    : std::string(kDash);
@@ -306,15 +316,19 @@ void RenderCheckSection(const ReportInputs& in, Page* page) {
   page->Add("<table><tr><th class=\"l\">path</th><th>floor vs lightcap's model: points</th><th>RMS %</th>"
             "<th>max %</th><th class=\"l\">model</th><th>floor vs truth RMS %</th><th>max %</th>"
             "<th>grey ball vs truth RMS %</th><th>chrome ball RMS %</th></tr>\n");
-  for (const auto& [name, p] : j.value("paths", nlohmann::json::object()).items()) {
-    const auto& m = p["floor_vs_model"];
-    page->Add("<tr><td class=\"l\">" + Escape(name) + "</td><td>" + std::to_string(m.value("points", 0)) + "</td><td>" +
+  const nlohmann::json paths = j.value("paths", nlohmann::json::object());  // named: items() must not dangle
+  const auto at = [](const nlohmann::json& o, const char* key) {
+    return o.is_object() && o.contains(key) ? o.at(key) : nlohmann::json();
+  };
+  for (const auto& [name, p] : paths.items()) {
+    const nlohmann::json m = at(p, "floor_vs_model");
+    page->Add("<tr><td class=\"l\">" + Escape(name) + "</td><td>" + std::to_string(m.is_object() ? m.value("points", 0) : 0) + "</td><td>" +
               num(m, "rms_relative", 100, "%.3f") + "</td><td>" + num(m, "max_abs_relative", 100, "%.3f") +
-              "</td><td class=\"l\">" + Escape(m.value("model", std::string())) + "</td><td>" +
-              num(p["floor_vs_truth"], "rms_relative", 100, "%.3f") + "</td><td>" +
-              num(p["floor_vs_truth"], "max_abs_relative", 100, "%.3f") + "</td><td>" +
-              num(p["grey_ball_vs_truth"], "rms_relative", 100, "%.3f") + "</td><td>" +
-              num(p["chrome_ball_vs_truth"], "rms_relative", 100, "%.3f") + "</td></tr>\n");
+              "</td><td class=\"l\">" + Escape(m.is_object() ? m.value("model", std::string()) : std::string()) +
+              "</td><td>" + num(at(p, "floor_vs_truth"), "rms_relative", 100, "%.3f") + "</td><td>" +
+              num(at(p, "floor_vs_truth"), "max_abs_relative", 100, "%.3f") + "</td><td>" +
+              num(at(p, "grey_ball_vs_truth"), "rms_relative", 100, "%.3f") + "</td><td>" +
+              num(at(p, "chrome_ball_vs_truth"), "rms_relative", 100, "%.3f") + "</td></tr>\n");
   }
   page->Add("</table>\n");
   for (const char* f : {"estimated_gltf_principal", "truth_gltf_principal", "difference_gltf_principal",

@@ -5,11 +5,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <numbers>
 #include <string>
+#include <utility>
 
 #include "common/io/text_file.h"
 #include "host/export/export_scene.h"
@@ -103,6 +105,26 @@ Eigen::Vector3d PixelPoint(int c, int r) {
 
 double Phi(const Eigen::Vector3d& p) { return std::atan2(std::hypot(p.x(), p.y()), kHeight); }
 
+// Where Cycles samples a pixel: its centre within ± half the pixel filter (render_check.py: a box 0.01 px wide,
+// one sample), i.e. ±0.005 px in x and y.
+constexpr double kFilterHalfWidthM = 0.005 * kSide / kPixels;
+// float32 radiance and light energy: 1e-5 relative.
+constexpr double kFloat = 1e-5;
+
+// The range of `model` over a pixel's filter footprint (its centre and the four corners of the ±0.005 px square:
+// the models here are monotone in x and y over so small a square), widened by kFloat.
+template <typename Model>
+std::pair<double, double> FootprintRange(const Eigen::Vector3d& p, Model model) {
+  double lo = model(p), hi = lo;
+  for (double dx : {-kFilterHalfWidthM, kFilterHalfWidthM})
+    for (double dy : {-kFilterHalfWidthM, kFilterHalfWidthM}) {
+      const double m = model(Eigen::Vector3d(p.x() + dx, p.y() + dy, 0.0));
+      lo = std::min(lo, m);
+      hi = std::max(hi, m);
+    }
+  return {lo * (1 - kFloat), hi * (1 + kFloat)};
+}
+
 // I(φ)·cos(incidence)/d² for a light straight down: I(φ)·h/d³.
 double FloorIlluminance(const Eigen::Vector3d& p, double intensity) {
   const double d = std::sqrt(p.squaredNorm() + kHeight * kHeight);
@@ -137,12 +159,15 @@ TEST(BlenderUnits, OnTheAxisTheFloorGetsICandelaOverHSquaredLux) {
   const double e = IlluminanceFromRadiance(s.gltf.at<double>(kPixels / 2, kPixels / 2), kAlbedo);
   std::printf("on the axis: %.6f lx rendered, %.6f lx = I/h² (glTF); IES path %.6f lx\n", e,
               kCandela / (kHeight * kHeight), IlluminanceFromRadiance(s.ies.at<double>(kPixels / 2, kPixels / 2), kAlbedo));
-  // float32 light energy and EXR: 1e-5 relative.
-  EXPECT_NEAR(e / (kCandela / (kHeight * kHeight)), 1.0, 1e-5);
+  // float32 light energy and EXR: 1e-5 relative (the floor is flat at the axis: the filter footprint adds nothing).
+  EXPECT_NEAR(e / (kCandela / (kHeight * kHeight)), 1.0, kFloat);
   EXPECT_NEAR(IlluminanceFromRadiance(s.ies.at<double>(kPixels / 2, kPixels / 2), kAlbedo) / e, 1.0, 1e-4);
-  // The pixel grid is centred: the neighbours left/right and above/below are equal.
-  EXPECT_NEAR(s.gltf.at<double>(kPixels / 2, kPixels / 2 - 7) / s.gltf.at<double>(kPixels / 2, kPixels / 2 + 7), 1, 1e-5);
-  EXPECT_NEAR(s.gltf.at<double>(kPixels / 2 - 7, kPixels / 2) / s.gltf.at<double>(kPixels / 2 + 7, kPixels / 2), 1, 1e-5);
+  // The pixel grid is centred: the neighbours 7 px left/right and above/below are equal, up to where in its
+  // ±0.005 px footprint each pixel was sampled: |d ln E/dx| = 3x/d² at x = 7 px, twice (one shift each way).
+  const double x = 7 * kSide / kPixels;
+  const double shift = 2 * 3 * x / (x * x + kHeight * kHeight) * kFilterHalfWidthM + 2 * kFloat;
+  EXPECT_NEAR(s.gltf.at<double>(kPixels / 2, kPixels / 2 - 7) / s.gltf.at<double>(kPixels / 2, kPixels / 2 + 7), 1, shift);
+  EXPECT_NEAR(s.gltf.at<double>(kPixels / 2 - 7, kPixels / 2) / s.gltf.at<double>(kPixels / 2 + 7, kPixels / 2), 1, shift);
 }
 
 TEST(BlenderUnits, CyclesSpotFallOffIsCosineTimesSmoothstepNotTheGltfReference) {
@@ -150,7 +175,7 @@ TEST(BlenderUnits, CyclesSpotFallOffIsCosineTimesSmoothstepNotTheGltfReference) 
   const BlenderSpot spot = BlenderSpotFromGltf(s.light.cone.inner_rad, s.light.cone.outer_rad);
   const double peak = kCandela / (kHeight * kHeight);
   double max_rel_blender = 0, max_off_gltf = 0, max_off_quadratic = 0;
-  int compared = 0;
+  int compared = 0, outside = 0;
   for (int r = 0; r < kPixels; ++r)
     for (int c = 0; c < kPixels; ++c) {
       const Eigen::Vector3d p = PixelPoint(c, r);
@@ -167,13 +192,22 @@ TEST(BlenderUnits, CyclesSpotFallOffIsCosineTimesSmoothstepNotTheGltfReference) 
       }
       ++compared;
       max_rel_blender = std::max(max_rel_blender, std::abs(rendered - blender) / blender);
+      // Where the fall-off is steep (the cone's toe) the ±0.005 px sampling footprint matters: the rendered
+      // value must lie in the formula's range over it.
+      const auto [lo, hi] = FootprintRange(p, [&](const Eigen::Vector3d& q) {
+        return FloorIlluminance(q, kCandela * BlenderSpotAttenuation(Phi(q), spot));
+      });
+      if ((rendered < lo || rendered > hi) && ++outside <= 5) {
+        ADD_FAILURE() << "at " << p.transpose() << ": rendered " << rendered << " lx, Cycles' formula " << lo << "–"
+                      << hi << " lx over the pixel's footprint";
+      }
     }
-  std::printf("glTF path, %d floor pixels ≥ 1 %% of the peak: vs Cycles' spot formula max %.2e relative; the glTF "
-              "reference formula is off by up to %.2f %% of the peak, the quadratic fall-off by %.2f %%\n",
-              compared, max_rel_blender, 100 * max_off_gltf, 100 * max_off_quadratic);
+  std::printf("glTF path, %d floor pixels ≥ 1 %% of the peak: vs Cycles' spot formula max %.2e relative (%d outside "
+              "its range over the pixel's ±0.005 px footprint); the glTF reference formula is off by up to %.2f %% of "
+              "the peak, the quadratic fall-off by %.2f %%\n",
+              compared, max_rel_blender, outside, 100 * max_off_gltf, 100 * max_off_quadratic);
   EXPECT_GT(compared, 1000);
-  // float32 cos φ and smoothstep (1e-6 in t, ×2/t at 1 % of the peak): 1e-4 relative.
-  EXPECT_LT(max_rel_blender, 1e-4);
+  EXPECT_EQ(outside, 0);
   // Blender does not implement KHR_lights_punctual's reference fall-off (the cone fit's assumption): measured.
   EXPECT_GT(max_off_gltf, 0.02);
 }
