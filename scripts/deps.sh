@@ -11,8 +11,9 @@ packages=(
   libeigen3-dev libopencv-dev libceres-dev libprotobuf-dev protobuf-compiler
   libzmq3-dev cppzmq-dev libcamera-dev libgphoto2-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libtinygltf-dev
 )
-if [[ "${1:-}" != "demo" ]]; then  # the tests and benchmarks, and the browser the report test opens
+if [[ "${1:-}" != "demo" ]]; then  # the tests and benchmarks, the browser the report test opens,
   packages+=(libgtest-dev libgmock-dev libbenchmark-dev chromium)
+  packages+=(blender python3-numpy)  # and lightcap render-check and its tests (Blender's glTF importer needs numpy)
 fi
 if [[ "${1:-}" == "fuzz" ]]; then
   packages+=(clang-14 libclang-rt-14-dev)  # libclang-rt-14-dev holds libclang_rt.fuzzer and the sanitizer runtimes
