@@ -2,7 +2,7 @@
 # Only common/ and proto/ code: an edge build never needs Ceres or libgphoto2. The synthetic source renders sim/
 # scenarios, so it is built only with LIGHTCAP_BUILD_SIM (native builds; never in the edge-only/aarch64 build).
 set(edge_source_sources source/frame.cc source/frame_source.cc source/libcamera_source.cc source/v4l2_source.cc
-    source/replay_source.cc source/pattern_source.cc)
+    source/replay_source.cc source/pattern_source.cc source/y4m_reader.cc)
 lightcap_add_library(edge
   SOURCES ${edge_source_sources} config/edge_config.cc net/publisher.cc daemon/unit.cc daemon/processor_factory.cc
           daemon/detector_processor.cc daemon/ready_features_processor.cc

@@ -20,6 +20,20 @@ const char* YuvMatrixName(YuvMatrix matrix) {
   return "unknown";
 }
 
+const char* ChromaSitingName(ChromaSiting siting) {
+  switch (siting) {
+    case ChromaSiting::kCentre: return "centre";
+    case ChromaSiting::kLeft: return "left";
+    case ChromaSiting::kTopLeft: return "top_left";
+  }
+  return "unknown";
+}
+
+void ChromaSiteOffset(ChromaSiting siting, double* dx, double* dy) {
+  *dx = siting == ChromaSiting::kCentre ? 0.0 : -0.5;
+  *dy = siting == ChromaSiting::kTopLeft ? -0.5 : 0.0;
+}
+
 YuvCoefficients CoefficientsOf(YuvMatrix matrix) {
   switch (matrix) {
     case YuvMatrix::kBt601Limited: return {0.299, 0.114, 219.0, 16.0, 224.0};

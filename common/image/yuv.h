@@ -22,6 +22,20 @@ enum class YuvMatrix {
 };
 const char* YuvMatrixName(YuvMatrix matrix);  // "bt601_limited", "bt709_limited", "bt601_full"
 
+// Where each 4:2:0 chroma sample sits in the luma grid: the centre (first moment) of the filter that made it
+// from the full-resolution chroma. The marker detector places a sample's chroma there (docs/edge.md "Chroma
+// siting"); the filter's width does not matter to it, only its centre.
+//   kCentre:  between the 4 luma samples of its 2 × 2 block (JPEG, H.261; the 2 × 2 average of BgrToYuv420 and
+//             any filter symmetric about the block centre)
+//   kLeft:    cosited horizontally with the block's left column, between its rows vertically (MPEG-2, H.264 and
+//             H.265 default, "left" in Annex E's chroma_sample_loc_type 0)
+//   kTopLeft: cosited with the block's top-left luma sample (OpenCV's cvtColor BGR2YUV_I420, DV PAL,
+//             chroma_sample_loc_type 2)
+enum class ChromaSiting { kCentre, kLeft, kTopLeft };
+const char* ChromaSitingName(ChromaSiting siting);  // "centre", "left", "top_left"
+// The sample's position relative to its block's centre, in luma pixels (x right, y down): (0, 0), (−½, 0), (−½, −½).
+void ChromaSiteOffset(ChromaSiting siting, double* dx, double* dy);
+
 // The constants of a matrix: Y = y_offset + y_scale·Y', C = 128 + c_scale·C'.
 struct YuvCoefficients {
   double kr, kb, y_scale, y_offset, c_scale;

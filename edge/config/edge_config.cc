@@ -28,8 +28,11 @@ SourceConfig ReadSource(const YamlNode& node) {
   s.kind = static_cast<SourceKind>(kind);
   switch (s.kind) {
     case SourceKind::kLibcamera:
-      node.CheckKeys({"kind", "camera", "width", "height", "fps"});
+      node.CheckKeys({"kind", "camera", "width", "height", "fps", "chroma_siting"});
       s.camera = node.OptionalString("camera", "");
+      if (auto siting = node.Optional("chroma_siting")) {
+        s.chroma_siting = static_cast<ChromaSiting>(siting->AsChoice({"centre", "left", "top_left"}));
+      }
       break;
     case SourceKind::kV4l2:
       node.CheckKeys({"kind", "device", "width", "height", "fps", "pixel_format"});
@@ -125,6 +128,7 @@ EdgeConfig ParseEdgeConfig(const std::string& yaml_text, const std::string& file
     root.Required("detector").Fail("only with processor: detector");
   }
   c.source = ReadSource(root.Required("source"));
+  c.source.yuv_matrix = static_cast<YuvMatrix>(c.detector.yuv_matrix);
   if (c.source.kind == SourceKind::kSynthetic && c.source.level == SourceLevel::kFeatures &&
       c.processor != "frame_info") {
     const std::string why = "must be frame_info (the default) with source.level features: the source supplies them";

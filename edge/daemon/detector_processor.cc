@@ -25,6 +25,7 @@ class DetectorProcessor final : public FrameProcessor {
     view.format = frame.format;
     view.width = frame.width;
     view.height = frame.height;
+    view.siting = frame.chroma_siting;
     for (int i = 0; i < frame.num_planes(); ++i) {
       const FramePlane p = frame.plane(i);
       view.plane[i] = p.data;

@@ -19,6 +19,8 @@
 namespace lightcap::edge {
 
 // The Y'CbCr matrices and their constants are common/image/yuv.h's (shared with the simulator).
+using lightcap::ChromaSiting;
+using lightcap::ChromaSitingName;
 using lightcap::CoefficientsOf;
 using lightcap::YuvCoefficients;
 using lightcap::YuvMatrix;
@@ -33,6 +35,9 @@ struct FrameView {
   int height = 0;
   const uint8_t* plane[3] = {nullptr, nullptr, nullptr};
   std::size_t stride[3] = {0, 0, 0};
+  // Where the 4:2:0 chroma samples sit (common/image/yuv.h): the marker detector's centroids depend on it being
+  // right (docs/edge.md "Chroma siting"). BGR frames: ignored (converted with the centre-sited 2 × 2 average).
+  ChromaSiting siting = ChromaSiting::kCentre;
 };
 
 // A view of one contiguous buffer of `size` bytes laid out as libcamera and V4L2 deliver it, with `stride` the

@@ -11,10 +11,10 @@ namespace {
 // Blocks around a component's bounding box that its refinement looks at: 1 block of partly covered outer boundary,
 // 1 block of background ring, 1 more so that the ring is complete where the box is not round.
 constexpr int kWindowMargin = 3;
-// Coverage weights of boundary blocks are limited to this range: noise may push a weight past 0 or 1 and is left
-// there (clamping at 0 and 1 would turn zero-mean noise into a bias), but a block of some other colour must not
-// count as several blocks.
-constexpr double kMinWeight = -0.5, kMaxWeight = 1.5;
+// Coverage weights of boundary blocks are limited to the range their luma and chroma parts can reach, widened by
+// this margin: noise may push a weight past its range and is left there (clamping at 0 and 1 would turn zero-mean
+// noise into a bias), but a block of some other colour must not count as several blocks.
+constexpr double kWeightMargin = 0.5;
 // Variance of one quantised chroma code (uniform on ±0.5): the noise floor of a noise-free frame's coverages.
 constexpr double kQuantisationVariance = 1.0 / 12.0;
 
@@ -259,8 +259,8 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
   const int ww = wx1 - wx0 + 1, wh = wy1 - wy0 + 1;
   const std::size_t nw = static_cast<std::size_t>(ww) * wh;
   // Per window block, kChannels values: Cb, Cr (relative to 128), mean luma (Y − offset), the variance of its 4
-  // luma samples. Then its kind: 0 other, 1 core,
-  // 2 interior core, 3 foreign (coloured, not this component), 4 outer boundary, 5 background ring.
+  // luma samples, its luma's first moments Σ Y·(x − x_b), Σ Y·(y − y_b) about the block centre. Then its kind:
+  // 0 other, 1 core, 2 interior core, 3 foreign (coloured, not this component), 4 outer boundary, 5 background ring.
   window_.assign(nw * (kChannels + 1), 0.0f);
   float* kind = window_.data() + nw * kChannels;
   const auto chan = [&](int k, std::size_t b) -> float& { return window_[nw * k + b]; };
@@ -288,6 +288,8 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
       const float m = 0.25f * s;
       const float q[4] = {y0[2 * bx] - m, y0[2 * bx + 1] - m, y1[2 * bx] - m, y1[2 * bx + 1] - m};
       chan(3, b) = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]) / 3.0f;  // luma sample variance
+      chan(4, b) = 0.5f * (q[1] + q[3] - q[0] - q[2]);
+      chan(5, b) = 0.5f * (q[2] + q[3] - q[0] - q[1]);
       if (table_.Classify(cb, cr, s) != 0) kind[b] = 3;  // coloured; this component's core is painted over next
     }
   }
@@ -366,6 +368,7 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
   }
   const double e[2] = {du / norm, dv / norm};
   const double kappa = (mk[0] * e[0] + mk[1] * e[1]) / ml;
+  const double mk_proj = (mk[0] * e[0] + mk[1] * e[1]) / n_marker;  // the marker's mean projected chroma
   const auto proj = [&](std::size_t b) { return chan(0, b) * e[0] + chan(1, b) * e[1]; };
   // Noise of q = L − p/κ of one block. The sensor's noise is independent per R', G', B' channel (variance σ²), so
   // with a_Y, a_Cb, a_Cr the rows of the Y'CbCr matrix (codes per DN) and a_q = a_Y − (e₀·a_Cb + e₁·a_Cr)/κ, a pixel's
@@ -378,12 +381,35 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
   const double a_y[3] = {ys * yc.kr, ys * kg, ys * yc.kb};  // R, G, B
   const double a_cb[3] = {-cb_k * yc.kr, -cb_k * kg, cb_k * (1.0 - yc.kb)};
   const double a_cr[3] = {cr_k * (1.0 - yc.kr), -cr_k * kg, -cr_k * yc.kb};
-  double a_q2 = 0, a_y2 = 0;
+  // A chroma sample is a filter h over the full-resolution chroma; its noise variance is Σh² times a pixel's and
+  // its covariance with the block's mean luma o = Σ_(block) h / 4 times theirs. The nominal filters of the sitings
+  // (the 2 × 2 mean; MPEG-2's [1 2 1]/4 ⊗ [½ ½]; one pixel): wider filters of the same siting have less noise,
+  // so their σ is conservative.
+  const double h2 = f.siting == ChromaSiting::kTopLeft ? 1.0 : f.siting == ChromaSiting::kLeft ? 3.0 / 16 : 0.25;
+  const double overlap = f.siting == ChromaSiting::kLeft ? 3.0 / 16 : 0.25;
+  double a_p2 = 0, a_yp = 0, a_y2 = 0;
   for (int k = 0; k < 3; ++k) {
-    const double a_q = a_y[k] - (e[0] * a_cb[k] + e[1] * a_cr[k]) / kappa;
-    a_q2 += a_q * a_q, a_y2 += a_y[k] * a_y[k];
+    const double a_p = (e[0] * a_cb[k] + e[1] * a_cr[k]) / kappa;
+    a_p2 += a_p * a_p, a_yp += a_y[k] * a_p, a_y2 += a_y[k] * a_y[k];
   }
-  const double q_gain = a_q2 / a_y2 / 4.0, q_quantisation = kQuantisationVariance / (kappa * kappa);
+  const double q_gain = (0.25 * a_y2 + h2 * a_p2 - 2.0 * overlap * a_yp) / a_y2;
+  const double q_quantisation = kQuantisationVariance / (kappa * kappa);
+  // The boundary weights' first moments: the luma part of a block's weight, (L_G − L)/D, is spread over its 4
+  // pixels as their luma is (full resolution); the chroma part, (p − p_G)/(κ·D), sits where the chroma sample
+  // sits (the siting's offset from the block centre). Both are linear in the pixels, so how the camera filtered
+  // its chroma moves no centroid: only where the filter is centred matters.
+  // Interior blocks weigh 1, but their chroma part sits at the siting too (the sampled chroma field is consistent
+  // only as a whole: a sited lattice represents the marker's chroma region shifted by the offset at its edges, which
+  // the interior's samples balance), so they carry its shift, with the mean background of the ring.
+  double site_dx = 0, site_dy = 0;
+  ChromaSiteOffset(f.siting, &site_dx, &site_dy);
+  double ring_p = 0, ring_l = 0;
+  for (std::size_t b = 0; b < nw; ++b) {
+    if (kind[b] == 5) ring_p += proj(b), ring_l += chan(2, b);
+  }
+  ring_p /= num_ring, ring_l /= num_ring;
+  double ring_d = ring_l - ring_p / kappa;
+  if (std::abs(ring_d) < 1.0) ring_d = ring_d < 0 ? -1.0 : 1.0;
 
   // Weights: interior 1; inner and outer boundary blocks their coverage c.
   double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
@@ -392,9 +418,11 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
     for (int i = 0; i < ww; ++i) {
       const std::size_t b = at(i, j);
       const float k = kind[b];
-      double weight = 0.0, weight_var = 0.0;
+      double weight = 0.0, weight_var = 0.0, shift_x = 0.0, shift_y = 0.0;  // Σ weight·(x − x_b) of the block
       if (k == 2) {
         weight = 1.0;
+        const double chroma_part = (proj(b) - ring_p) / (kappa * ring_d);
+        shift_x = chroma_part * site_dx, shift_y = chroma_part * site_dy;
       } else if (k == 1 || k == 4) {
         // The background near the block: ring blocks within 3 blocks, else within 6, else all of them.
         double pg = 0, lg = 0;
@@ -416,14 +444,26 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
         pg /= ng, lg /= ng;
         double denominator = lg - pg / kappa;
         if (std::abs(denominator) < 1.0) denominator = denominator < 0 ? -1.0 : 1.0;  // marker as bright as nothing
-        weight = std::clamp(1.0 - (chan(2, b) - proj(b) / kappa) / denominator, kMinWeight, kMaxWeight);
+        // A block's weight is its luma part (L_G − L)/D ∈ [1 − A, 0] plus its chroma part (p − p_G)/(κ·D) ∈ [0, A],
+        // A = (p_M − p_G)/(κ·D) the chroma part of a covered block. Where the chroma sample's footprint is the
+        // block's (the 2 × 2 mean) the two parts cover the same pixels and the sum is in [0, 1]; a sited or wider
+        // chroma sample sees other pixels than the block's luma, and the sum can reach [1 − A, A] (A ≈ 2 for a
+        // marker twice as bright as its surround).
+        const double a = std::abs((mk_proj - pg) / (kappa * denominator));
+        const double raw = 1.0 - (chan(2, b) - proj(b) / kappa) / denominator;
+        weight = std::clamp(raw, std::min(0.0, 1.0 - a) - kWeightMargin, std::max(1.0, a) + kWeightMargin);
+        if (weight == raw) {
+          const double chroma_part = (proj(b) - pg) / (kappa * denominator);
+          shift_x = chroma_part * site_dx - chan(4, b) / (4.0 * denominator);
+          shift_y = chroma_part * site_dy - chan(5, b) / (4.0 * denominator);
+        }
         const double cover = std::clamp(weight, 0.0, 1.0);
         const double luma_var = (1.0 - cover) * ring_luma_var + cover * marker_luma_var;
         weight_var = (q_gain * luma_var + q_quantisation) / (denominator * denominator);
       }
       if (weight == 0.0 && weight_var == 0.0) continue;
       const double px = 2.0 * (wx0 + i) + 0.5, py = 2.0 * (wy0 + j) + 0.5;
-      sw += weight, sx += weight * px, sy += weight * py;
+      sw += weight, sx += weight * px + shift_x, sy += weight * py + shift_y;
       sxx += weight * px * px, sxy += weight * px * py, syy += weight * py * py;
       svar += weight_var, svar_x += weight_var * px, svar_y += weight_var * py;
       svar_xx += weight_var * px * px, svar_yy += weight_var * py * py;

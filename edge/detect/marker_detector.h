@@ -116,7 +116,7 @@ class MarkerDetector {
 
   void Scan(const FrameView& yuv);
   bool Refine(const FrameView& yuv, const Component& c, int first_run, int end_run, MarkerDetection* out);
-  static constexpr int kChannels = 4;
+  static constexpr int kChannels = 6;
 
   ChromaClassTable table_;
   MarkerDetectorOptions options_;

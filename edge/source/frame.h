@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/image/yuv.h"
 #include "proto/lightcap/v1/wire.pb.h"
 
 namespace lightcap::edge {
@@ -43,6 +44,8 @@ struct Frame {
   std::vector<uint8_t> storage;      // the pixels, planes at plane_offset with plane_stride
   std::array<size_t, 3> plane_offset{};
   std::array<int, 3> plane_stride{};
+  // Where the 4:2:0 chroma samples sit (common/image/yuv.h); the marker detector places them there.
+  ChromaSiting chroma_siting = ChromaSiting::kCentre;
   // A features-level source (synthetic, level features) hands out ready features instead of pixels: then storage
   // is empty, width/height/frame_index/exposure describe the frame the features came from, and the pipeline's
   // processor is the pass-through ReadyFeaturesProcessor (edge/daemon/ready_features_processor.h).

@@ -1,11 +1,10 @@
-// FrameSource's shared parts: exposure requests, BGR conversion, pacing, and the factory.
+// FrameSource's shared parts: exposure requests, BGR conversion (the project's one YUV kernel), pacing, the factory.
 #include "edge/source/frame_source.h"
 
 #include <time.h>
 
 #include <algorithm>
 #include <cstring>
-#include <opencv2/imgproc.hpp>
 
 #include "edge/source/sources.h"
 
@@ -77,34 +76,26 @@ std::unique_ptr<FrameSource> OpenFrameSource(const SourceConfig& config, std::st
   return nullptr;
 }
 
-bool BgrToFrame(const uint8_t* bgr, int width, int height, size_t stride, PixelFormat format, Frame* frame,
-                std::string* why) {
+bool BgrToFrame(const uint8_t* bgr, int width, int height, size_t stride, PixelFormat format, YuvMatrix matrix,
+                Frame* frame, std::string* why) {
   if (format != PixelFormat::kBgr && (width % 2 != 0 || height % 2 != 0)) {
     *why = "frame size " + std::to_string(width) + "x" + std::to_string(height) + " is odd; " +
            PixelFormatName(format) + " needs even sizes";
     return false;
   }
-  const cv::Mat src(height, width, CV_8UC3, const_cast<uint8_t*>(bgr), stride);
   frame->AllocatePacked(format, width, height);
+  frame->chroma_siting = ChromaSiting::kCentre;
+  uint8_t* out = frame->storage.data();
   if (format == PixelFormat::kBgr) {
-    cv::Mat dst(height, width, CV_8UC3, frame->storage.data());
-    src.copyTo(dst);
+    const size_t row = 3 * static_cast<size_t>(width);
+    for (int j = 0; j < height; ++j) std::memcpy(out + row * j, bgr + stride * j, row);
     return true;
   }
-  cv::Mat i420;
-  cv::cvtColor(src, i420, cv::COLOR_BGR2YUV_I420);
-  const size_t luma = static_cast<size_t>(width) * static_cast<size_t>(height);
+  const size_t w = static_cast<size_t>(width), luma = w * static_cast<size_t>(height);
   if (format == PixelFormat::kI420) {
-    std::memcpy(frame->storage.data(), i420.data, luma + luma / 2);
-    return true;
-  }
-  std::memcpy(frame->storage.data(), i420.data, luma);
-  const uint8_t* u = i420.data + luma;
-  const uint8_t* v = u + luma / 4;
-  uint8_t* uv = frame->storage.data() + luma;
-  for (size_t i = 0; i < luma / 4; ++i) {
-    uv[2 * i] = u[i];
-    uv[2 * i + 1] = v[i];
+    BgrToYuv420(bgr, stride, width, height, matrix, out, w, out + luma, out + luma + luma / 4, w / 2, 1);
+  } else {
+    BgrToYuv420(bgr, stride, width, height, matrix, out, w, out + luma, out + luma + 1, w, 2);
   }
   return true;
 }

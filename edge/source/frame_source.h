@@ -18,6 +18,7 @@
 #include <optional>
 #include <string>
 
+#include "common/image/yuv.h"
 #include "edge/source/frame.h"
 
 namespace lightcap::edge {
@@ -43,6 +44,12 @@ struct SourceConfig {
   uint64_t start_frame = 0;  // synthetic: first scenario frame index
   bool loop = false;         // files: start again at the end
   PixelFormat pixel_format = PixelFormat::kNv12;  // files, v4l2, pattern, synthetic: delivered format
+  // The Y'CbCr matrix the sources that convert BGR encode with (edge.yaml detector.yuv_matrix; BT.601 limited
+  // without a detector), so that a converted frame is read back as it was written.
+  YuvMatrix yuv_matrix = YuvMatrix::kBt601Limited;
+  // libcamera: where the camera's ISP sites its 4:2:0 chroma (edge.yaml source.chroma_siting, docs/edge.md
+  // "Chroma siting"); the other sources know theirs (converted frames: centre; y4m files: from the header).
+  ChromaSiting chroma_siting = ChromaSiting::kLeft;
   SourceLevel level = SourceLevel::kImages;       // synthetic: rendered images or the simulator's features
   double speed = 1.0;          // synthetic features: the scenario timeline runs this many times faster than the wall
   int64_t time_origin_ns = 0;  // synthetic features: CLOCK_REALTIME ns when Timeline::start_ns is due (0 = at Start)
@@ -112,10 +119,12 @@ class FrameSource {
 bool HasSyntheticSource();
 
 // --- shared by the sources ---
-// Copies a BGR image (CV_8UC3 data, `stride` bytes per row) into *frame as `format` (4:2:0 formats need even
-// sizes; BT.601 limited range as OpenCV's COLOR_BGR2YUV_I420). False + *why for odd sizes with a 4:2:0 format.
+// Copies a BGR image (CV_8UC3 data, `stride` bytes per row) into *frame as `format`: the 4:2:0 formats with the
+// project's one kernel (common/image/yuv.h BgrToYuv420: Y per pixel, each chroma sample from its 2 × 2 block's
+// mean, centre siting) in `matrix`; frame->chroma_siting = kCentre. 4:2:0 formats need even sizes. False + *why
+// for odd sizes with a 4:2:0 format.
 [[nodiscard]] bool BgrToFrame(const uint8_t* bgr, int width, int height, size_t stride, PixelFormat format,
-                              Frame* frame, std::string* why);
+                              YuvMatrix matrix, Frame* frame, std::string* why);
 
 // Sleeps until the next frame is due at `fps` (0 = no pacing); *next_due_ns holds the schedule (CLOCK_MONOTONIC).
 // Returns false if the wait would exceed timeout_ms (the caller reports kTimeout and is called again).

@@ -273,6 +273,7 @@ class LibcameraSource final : public FrameSource {
     const libcamera::ControlList& metadata = request->metadata();
     const uint32_t sequence = buffer->metadata().sequence;
     if (!first_sequence_) first_sequence_ = sequence;
+    frame.chroma_siting = config_.chroma_siting;
     frame.frame_index = sequence - *first_sequence_;
     const std::optional<int64_t> sensor_ns = metadata.get(libcamera::controls::SensorTimestamp);
     frame.capture_timestamp_ns =

@@ -35,7 +35,7 @@ class PatternSource final : public FrameSource {
     const cv::Point centre(static_cast<int>(config_.width * (0.5 + 0.3 * std::cos(phase))),
                            static_cast<int>(config_.height * (0.5 + 0.3 * std::sin(phase))));
     cv::circle(image, centre, std::max(4, config_.height / 20), cv::Scalar(30, 40, 220), cv::FILLED, cv::LINE_AA);
-    if (!BgrToFrame(image.data, image.cols, image.rows, image.step, config_.pixel_format, frame, why)) {
+    if (!BgrToFrame(image.data, image.cols, image.rows, image.step, config_.pixel_format, config_.yuv_matrix, frame, why)) {
       return SourceStatus::kError;
     }
     const ExposureRequest exposure = CurrentExposure();

@@ -1,4 +1,5 @@
-// The replay source: a sorted folder of PNG/JPEG images or a video file, paced at fps or as fast as possible.
+// The replay source: a sorted folder of PNG/JPEG images, a YUV4MPEG2 file or a video file, paced at fps or as fast
+// as possible.
 #include <algorithm>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -8,6 +9,7 @@
 
 #include "common/wire/envelope.h"
 #include "edge/source/sources.h"
+#include "edge/source/y4m_reader.h"
 
 namespace lightcap::edge {
 namespace {
@@ -47,6 +49,19 @@ class ReplaySource final : public FrameSource {
       *why = "files source: " + config_.path + ": no such folder or video file";
       return false;
     }
+    std::string ext = path.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (ext == ".y4m") {
+      if (config_.pixel_format == PixelFormat::kBgr) {
+        *why = "files source: " + config_.path + ": a .y4m file holds 4:2:0 Y'CbCr; pixel_format must be nv12 or i420";
+        return false;
+      }
+      y4m_ = std::make_unique<Y4mReader>();
+      if (!y4m_->Open(config_.path, why)) return false;
+      width_ = y4m_->width();
+      height_ = y4m_->height();
+      return true;
+    }
     if (!video_.open(config_.path) || !video_.isOpened()) {
       *why = "files source: " + config_.path + ": OpenCV cannot open it as a video";
       return false;
@@ -60,6 +75,17 @@ class ReplaySource final : public FrameSource {
     if (config_.frame_limit != 0 && delivered_ >= config_.frame_limit) return SourceStatus::kEnd;
     if (!PaceFrame(config_.fps, timeout_ms, &next_due_ns_)) return SourceStatus::kTimeout;
     cv::Mat image;
+    if (y4m_) {
+      Y4mReader::Status status = y4m_->Read(config_.pixel_format, frame, why);
+      if (status == Y4mReader::Status::kEnd && config_.loop && delivered_ > 0) {
+        y4m_->Rewind();
+        status = y4m_->Read(config_.pixel_format, frame, why);
+      }
+      if (status == Y4mReader::Status::kEnd) return SourceStatus::kEnd;
+      if (status == Y4mReader::Status::kError) return SourceStatus::kError;
+      Stamp(frame);
+      return SourceStatus::kFrame;
+    }
     if (!files_.empty()) {
       if (position_ >= files_.size()) {
         if (!config_.loop) return SourceStatus::kEnd;
@@ -82,15 +108,11 @@ class ReplaySource final : public FrameSource {
       video_.set(cv::CAP_PROP_POS_FRAMES, 0);
       if (!video_.read(image) || image.empty()) return SourceStatus::kEnd;
     }
-    if (!BgrToFrame(image.data, image.cols, image.rows, image.step, config_.pixel_format, frame, why)) {
+    if (!BgrToFrame(image.data, image.cols, image.rows, image.step, config_.pixel_format, config_.yuv_matrix, frame, why)) {
       *why = "files source: " + config_.path + ": " + *why;
       return SourceStatus::kError;
     }
-    const ExposureRequest exposure = CurrentExposure();
-    frame->frame_index = delivered_++;
-    frame->capture_timestamp_ns = wire::RealtimeNowNs();
-    frame->exposure_us = exposure.auto_exposure ? 0.0 : exposure.exposure_us;
-    frame->analogue_gain = exposure.auto_exposure ? 0.0 : exposure.analogue_gain;
+    Stamp(frame);
     return SourceStatus::kFrame;
   }
 
@@ -100,7 +122,16 @@ class ReplaySource final : public FrameSource {
   bool live() const override { return config_.fps > 0.0; }
 
  private:
+  void Stamp(Frame* frame) {
+    const ExposureRequest exposure = CurrentExposure();
+    frame->frame_index = delivered_++;
+    frame->capture_timestamp_ns = wire::RealtimeNowNs();
+    frame->exposure_us = exposure.auto_exposure ? 0.0 : exposure.exposure_us;
+    frame->analogue_gain = exposure.auto_exposure ? 0.0 : exposure.analogue_gain;
+  }
+
   SourceConfig config_;
+  std::unique_ptr<Y4mReader> y4m_;
   std::vector<std::filesystem::path> files_;
   cv::VideoCapture video_;
   size_t position_ = 0;

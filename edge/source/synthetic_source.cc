@@ -63,7 +63,7 @@ class SyntheticSource final : public FrameSource {
     try {
       const cv::Mat bgr = sim::RenderWitnessFrame(*ray_map_, *camera_.T_world_cam, scene_,
                                                   scenario_.noise.sensor.witness, scenario_.seed * 1000003u + n);
-      if (!BgrToFrame(bgr.data, bgr.cols, bgr.rows, bgr.step, config_.pixel_format, frame, why)) {
+      if (!BgrToFrame(bgr.data, bgr.cols, bgr.rows, bgr.step, config_.pixel_format, config_.yuv_matrix, frame, why)) {
         return SourceStatus::kError;
       }
     } catch (const std::exception& e) {

@@ -46,7 +46,7 @@ class V4l2Source final : public FrameSource {
       return SourceStatus::kError;
     }
     const int64_t now_ns = wire::RealtimeNowNs();
-    if (!BgrToFrame(image.data, image.cols, image.rows, image.step, config_.pixel_format, frame, why)) {
+    if (!BgrToFrame(image.data, image.cols, image.rows, image.step, config_.pixel_format, config_.yuv_matrix, frame, why)) {
       return SourceStatus::kError;
     }
     frame->frame_index = index_++;

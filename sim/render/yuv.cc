@@ -79,6 +79,100 @@ std::vector<uint8_t> BgrToI420(const cv::Mat& bgr, YuvMatrix matrix) {
   return out;
 }
 
+const char* ChromaSubsamplingName(ChromaSubsampling subsampling) {
+  switch (subsampling) {
+    case ChromaSubsampling::kAverage2x2: return "average_2x2";
+    case ChromaSubsampling::kTopLeft: return "top_left";
+    case ChromaSubsampling::kMpeg2Left: return "mpeg2_left";
+    case ChromaSubsampling::kJpegCentre: return "jpeg_centre";
+    case ChromaSubsampling::kIspLowPass: return "isp_low_pass";
+  }
+  return "unknown";
+}
+
+ChromaSiting SitingOf(ChromaSubsampling subsampling) {
+  switch (subsampling) {
+    case ChromaSubsampling::kAverage2x2:
+    case ChromaSubsampling::kJpegCentre: return ChromaSiting::kCentre;
+    case ChromaSubsampling::kTopLeft: return ChromaSiting::kTopLeft;
+    case ChromaSubsampling::kMpeg2Left:
+    case ChromaSubsampling::kIspLowPass: return ChromaSiting::kLeft;
+  }
+  return ChromaSiting::kCentre;
+}
+
+namespace {
+
+// Taps of one axis: offsets from the block's first pixel (2i or 2j) and weights summing to 1.
+struct Taps {
+  std::vector<int> offset;
+  std::vector<double> weight;
+};
+
+void FilterOf(ChromaSubsampling s, Taps* x, Taps* y) {
+  switch (s) {
+    case ChromaSubsampling::kAverage2x2: *x = *y = {{0, 1}, {0.5, 0.5}}; return;
+    case ChromaSubsampling::kTopLeft: *x = *y = {{0}, {1.0}}; return;
+    case ChromaSubsampling::kMpeg2Left:
+      *x = {{-1, 0, 1}, {0.25, 0.5, 0.25}};
+      *y = {{0, 1}, {0.5, 0.5}};
+      return;
+    case ChromaSubsampling::kJpegCentre: *x = *y = {{-1, 0, 1, 2}, {0.125, 0.375, 0.375, 0.125}}; return;
+    case ChromaSubsampling::kIspLowPass:
+      *x = {{-2, -1, 0, 1, 2}, {1.0 / 16, 4.0 / 16, 6.0 / 16, 4.0 / 16, 1.0 / 16}};
+      *y = {{-1, 0, 1, 2}, {0.125, 0.375, 0.375, 0.125}};
+      return;
+  }
+}
+
+}  // namespace
+
+std::vector<uint8_t> BgrToYuv420Subsampled(const cv::Mat& bgr, ChromaSubsampling subsampling, bool nv12,
+                                           YuvMatrix matrix) {
+  CheckInput(bgr, "BgrToYuv420Subsampled");
+  const Coefficients c = CoefficientsOf(matrix);
+  const double kg = 1.0 - c.kr - c.kb;
+  const int w = bgr.cols, h = bgr.rows, cw = w / 2, ch = h / 2;
+  std::vector<uint8_t> out(static_cast<size_t>(w) * h * 3 / 2);
+  // Per pixel Y' (0…1) and Cb', Cr' (−½…½) of the gamma-encoded R'G'B'.
+  std::vector<double> cb(static_cast<size_t>(w) * h), cr(cb.size());
+  for (int j = 0; j < h; ++j) {
+    const uint8_t* row = bgr.ptr<uint8_t>(j);
+    for (int i = 0; i < w; ++i) {
+      const double b = row[3 * i] / 255.0, g = row[3 * i + 1] / 255.0, r = row[3 * i + 2] / 255.0;
+      const double yp = c.kr * r + kg * g + c.kb * b;
+      out[static_cast<size_t>(j) * w + i] = ToByte(c.y_offset + c.y_scale * yp);
+      cb[static_cast<size_t>(j) * w + i] = (b - yp) / (2.0 * (1.0 - c.kb));
+      cr[static_cast<size_t>(j) * w + i] = (r - yp) / (2.0 * (1.0 - c.kr));
+    }
+  }
+  Taps tx, ty;
+  FilterOf(subsampling, &tx, &ty);
+  uint8_t* chroma = out.data() + static_cast<size_t>(w) * h;
+  for (int j = 0; j < ch; ++j) {
+    for (int i = 0; i < cw; ++i) {
+      double sb = 0, sr = 0;
+      for (size_t a = 0; a < ty.offset.size(); ++a) {
+        const int yy = std::clamp(2 * j + ty.offset[a], 0, h - 1);
+        for (size_t b = 0; b < tx.offset.size(); ++b) {
+          const int xx = std::clamp(2 * i + tx.offset[b], 0, w - 1);
+          const double wgt = ty.weight[a] * tx.weight[b];
+          sb += wgt * cb[static_cast<size_t>(yy) * w + xx];
+          sr += wgt * cr[static_cast<size_t>(yy) * w + xx];
+        }
+      }
+      const uint8_t u = ToByte(128.0 + c.c_scale * sb), v = ToByte(128.0 + c.c_scale * sr);
+      const size_t k = static_cast<size_t>(j) * cw + i;
+      if (nv12) {
+        chroma[2 * k] = u, chroma[2 * k + 1] = v;
+      } else {
+        chroma[k] = u, chroma[static_cast<size_t>(cw) * ch + k] = v;
+      }
+    }
+  }
+  return out;
+}
+
 cv::Mat Nv12ToBgr(const std::vector<uint8_t>& nv12, int width, int height, YuvMatrix matrix) {
   CheckBuffer(nv12.size(), width, height, "Nv12ToBgr");
   const uint8_t* uv = nv12.data() + static_cast<size_t>(width) * height;

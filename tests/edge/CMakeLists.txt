@@ -4,6 +4,8 @@
 lightcap_add_test(edge_detect_test SOURCES detect_test.cc detect_synthetic.cc DEPS lightcap::edge opencv_imgproc)
 if(LIGHTCAP_BUILD_SIM AND TARGET lightcap_sim)
   lightcap_add_test(edge_detect_sim_test SOURCES detect_sim_test.cc DEPS lightcap::edge lightcap::sim)
+  lightcap_add_test(edge_detect_siting_test SOURCES detect_siting_test.cc rendered_markers.cc
+                    DEPS lightcap::edge lightcap::sim)
 endif()
 # The daemon and its delivery protocol (real processes over tcp://127.0.0.1, tests/edge/edge_process.h): the test
 # receiver, the streaming/kill/restart/CURVE/control tests and the config tests. The synthetic-source case skips
@@ -30,6 +32,15 @@ if(LIGHTCAP_BUILD_SIM AND TARGET lightcap_sim)
   lightcap_add_test(edge_synthetic_features_test SOURCES synthetic_features_test.cc edge_process.cc
                     DEPS lightcap::edge lightcap::net lightcap::sim LABELS edge)
   add_dependencies(edge_synthetic_features_test lightcap-edge lightcap-test-receiver)
+  # Marker positions through real units (issue 24): rendered frames replayed by the files source (PNG in every
+  # pixel format, YUV4MPEG2 of every chroma subsampling), against the exact silhouettes.
+  lightcap_add_test(edge_positions_test SOURCES edge_positions_test.cc rendered_markers.cc edge_process.cc
+                    DEPS lightcap::edge lightcap::net lightcap::sim opencv_imgcodecs LABELS edge)
+  add_dependencies(edge_positions_test lightcap-edge lightcap-test-receiver)
+  target_compile_definitions(edge_positions_test PRIVATE
+    LIGHTCAP_EDGE_BIN="$<TARGET_FILE:lightcap-edge>"
+    LIGHTCAP_TEST_RECEIVER_BIN="$<TARGET_FILE:lightcap-test-receiver>"
+    "LIGHTCAP_TEST_EMULATOR=\"${_lightcap_test_emulator}\"")
   target_compile_definitions(edge_synthetic_features_test PRIVATE
     LIGHTCAP_EDGE_BIN="$<TARGET_FILE:lightcap-edge>"
     LIGHTCAP_TEST_RECEIVER_BIN="$<TARGET_FILE:lightcap-test-receiver>"

@@ -1,0 +1,172 @@
+// Registration end to end at the images level (issue 24): the default studio's witness frames of still rig poses,
+// rendered by the simulator (exact sphere silhouettes, the scenario's sensor noise), replayed by real lightcap-edge
+// processes (files source, marker detector) into the test receiver over tcp://127.0.0.1 (CURVE); the host's
+// EstimateRigPose on their detections, with the true witness cameras, against the truth.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+
+#include "common/studio/studio_yaml.h"
+#include "host/register/rig_registration.h"
+#include "sim/render/witness_renderer.h"
+#include "sim/scenario.h"
+#include "sim/studio_generator.h"
+#include "tests/edge/edge_process.h"
+#include "tests/host/register/sim_session.h"
+#include "tests/testing/test_support.h"
+
+namespace lightcap {
+namespace {
+
+using namespace std::chrono_literals;
+using edge::testing::CurveYaml;
+using edge::testing::Process;
+using edge::testing::ReadLog;
+using edge::testing::StartReceiver;
+using edge::testing::WriteKeypair;
+using reg::testing::Chi2Band;
+using reg::testing::PoseError;
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+constexpr int kProbeStep = 6;       // probes 0, 6, 12, ...: 5 rig poses
+constexpr int kFramesPerProbe = 4;  // still frames per pose and witness (independent noise)
+constexpr int64_t kFramePeriodNs = 33'333'333;
+
+// Per witness seeing the rig: frames p·kFramesPerProbe + k rendered at probe p's still rig pose; one unit per
+// witness replays its folder (fps 0: every frame). The detections become MarkerObservations of the probe's window
+// (capture time = probe's capture time + k frame periods), and EstimateRigPose registers each probe:
+//  * the pose within the features-level bars of docs/registration.md (1 mm, 0.05°);
+//  * the marker residuals white: Σ (r/σ)² over the used detections within the 99.9 % band of χ²(2n − 6) per probe
+//    and over all probes (dof summed), with σ the units' own — which holds only if the units' centroids are the
+//    silhouette centroids to within their σ and the host predicts the silhouette centroid (the sphere model).
+TEST(EdgeRegistration, RenderedWitnessFramesThroughUnitsRegisterTheRig) {
+  setenv("LIBCAMERA_LOG_LEVELS", "*:ERROR", 1);
+  const std::filesystem::path dir = lightcap::testing::ScratchDir();
+  WriteKeypair(dir, "host");
+  WriteKeypair(dir, "unit");
+  const sim::Scenario scenario = sim::LoadScenario(lightcap::testing::SourceDir() / "sim/scenarios/default.yaml");
+  const sim::GeneratedStudio generated = sim::GenerateStudio(scenario);
+  const Studio studio = sim::HostStudio(scenario, generated.truth);
+  SaveStudio(studio, dir / "studio.yaml");
+  const Rig& rig = *studio.rig;
+
+  std::vector<reg::WitnessCamera> cams;
+  for (const session::TruthCamera& c : generated.truth.cameras) {
+    if (c.role != CameraRole::kWitness) continue;
+    reg::WitnessCamera w;
+    w.id = c.id;
+    w.unit_id = c.unit_id;
+    w.intrinsics = c.intrinsics;
+    w.T_world_cam = *c.T_world_cam;
+    cams.push_back(w);
+  }
+  std::vector<int> probes;
+  for (std::size_t p = 0; p < generated.truth.probes.size(); p += kProbeStep) probes.push_back(static_cast<int>(p));
+
+  // Render each witness's frames.
+  std::map<int, std::vector<int>> probes_of_cam;  // camera → probes it sees, in frame order
+  for (int p : probes) {
+    const session::TruthProbe& probe = generated.truth.probes[static_cast<std::size_t>(p)];
+    for (const std::string& id : probe.rig_seen_by) {
+      int c = 0;
+      while (cams[static_cast<std::size_t>(c)].id != id) ++c;
+      probes_of_cam[c].push_back(p);
+      sim::WitnessSceneView scene;
+      for (const RigMarker& m : rig.markers) {
+        scene.markers.push_back({probe.T_world_rig * m.position_rig_m, m.diameter_m,
+                                 *rig.FindColorClass(m.color_class)->rgb_linear});
+      }
+      scene.background.texture_seed = 1 + static_cast<uint64_t>(p);
+      const std::filesystem::path folder = dir / id;
+      std::filesystem::create_directories(folder);
+      for (int k = 0; k < kFramesPerProbe; ++k) {
+        const cv::Mat bgr = sim::RenderWitnessFrame(cams[static_cast<std::size_t>(c)].intrinsics,
+                                                    cams[static_cast<std::size_t>(c)].T_world_cam, scene,
+                                                    scenario.noise.sensor.witness, 1000 * p + 10 * c + k);
+        char name[32];
+        std::snprintf(name, sizeof(name), "p%03d_%d.png", p, k);
+        ASSERT_TRUE(cv::imwrite((folder / name).string(), bgr));
+      }
+    }
+  }
+
+  // One unit per witness, each to the end of its folder.
+  std::map<int, std::vector<reg::MarkerObservation>> obs_of_probe;
+  for (const auto& [c, seen] : probes_of_cam) {
+    const reg::WitnessCamera& cam = cams[static_cast<std::size_t>(c)];
+    std::filesystem::remove(dir / "receiver.log");
+    std::string endpoint;
+    auto receiver = StartReceiver(dir, {}, &endpoint);
+    ASSERT_FALSE(endpoint.empty());
+    const std::filesystem::path config = dir / "edge.yaml";
+    std::ofstream(config) << "format: lightcap.edge/1\nunit_id: " << cam.unit_id << "\ncamera_id: " << cam.id
+                          << "\nprocessor: detector\ndetector:\n  studio: studio.yaml\nsource:\n  kind: files\n"
+                          << "  path: " << (dir / cam.id).string() << "\nhost:\n  endpoint: " << endpoint
+                          << "\n  curve:\n" << CurveYaml();
+    Process unit(edge::testing::EdgeBinary(), {"--config", config.string()}, dir / "edge.out");
+    const std::optional<int> code = unit.Wait(60s);
+    receiver->Signal(SIGTERM);
+    ASSERT_TRUE(receiver->Wait(10s).has_value());
+    ASSERT_EQ(code.value_or(-999), 0) << unit.Output();
+    int frames = 0;
+    for (const v1::Envelope& e : ReadLog(dir / "receiver.log")) {
+      if (!e.has_features()) continue;
+      ++frames;
+      const uint64_t n = e.features().frame_index();
+      const int p = seen[n / kFramesPerProbe], k = static_cast<int>(n % kFramesPerProbe);
+      for (const v1::MarkerDetection& m : e.features().markers()) {
+        reg::MarkerObservation o;
+        o.camera = c;
+        o.color_class = m.color_class();
+        o.uv_px = Eigen::Vector2d(m.x(), m.y());
+        o.sigma_px = m.sigma_px();
+        o.capture_timestamp_ns = generated.truth.probes[static_cast<std::size_t>(p)].capture_timestamp_ns +
+                                 k * kFramePeriodNs;
+        o.frame_index = n;
+        obs_of_probe[p].push_back(o);
+      }
+    }
+    EXPECT_EQ(frames, static_cast<int>(seen.size()) * kFramesPerProbe) << cam.id;
+  }
+
+  double chi2_sum = 0, dof_sum = 0, worst_mm = 0, worst_deg = 0;
+  for (int p : probes) {
+    const session::TruthProbe& probe = generated.truth.probes[static_cast<std::size_t>(p)];
+    const reg::RigPoseEstimate e = reg::EstimateRigPose(rig, cams, obs_of_probe[p], {});
+    ASSERT_TRUE(e.ok) << "probe " << p << ": " << e.problem;
+    const Eigen::Matrix<double, 6, 1> err = PoseError(e.T_world_rig, probe.T_world_rig);
+    const double mm = err.tail<3>().norm() * 1e3, deg = err.head<3>().norm() * kRadToDeg;
+    worst_mm = std::max(worst_mm, mm), worst_deg = std::max(worst_deg, deg);
+    EXPECT_LT(mm, 1.0) << "probe " << p;
+    EXPECT_LT(deg, 0.05) << "probe " << p;
+    double chi2 = 0;
+    for (std::size_t k = 0; k < e.used.size(); ++k) {
+      chi2 += (e.residual_px[k] / obs_of_probe[p][static_cast<std::size_t>(e.used[k].observation)].sigma_px)
+                  .squaredNorm();
+    }
+    const double dof = 2.0 * e.used.size() - 6.0;
+    double lo, hi;
+    Chi2Band(dof, 3.29, &lo, &hi);  // 99.9 % two-sided
+    std::printf("probe %2d: %zu detections in %zu cameras, %.3f mm %.4f deg, marker chi2/dof %.2f (band %.2f-%.2f)\n",
+                p, e.used.size(), e.cameras.size(), mm, deg, chi2 / dof, lo / dof, hi / dof);
+    EXPECT_GT(chi2, lo) << "probe " << p;
+    EXPECT_LT(chi2, hi) << "probe " << p;
+    EXPECT_EQ(e.rejected.size(), 0u) << "probe " << p << ": " << (e.rejected.empty() ? "" : e.rejected[0].second);
+    chi2_sum += chi2, dof_sum += dof;
+  }
+  double lo, hi;
+  Chi2Band(dof_sum, 3.29, &lo, &hi);
+  std::printf("%zu probes: worst %.3f mm %.4f deg; marker chi2/dof %.3f (band %.3f-%.3f)\n", probes.size(), worst_mm,
+              worst_deg, chi2_sum / dof_sum, lo / dof_sum, hi / dof_sum);
+  EXPECT_GT(chi2_sum, lo);
+  EXPECT_LT(chi2_sum, hi);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace lightcap

@@ -1,0 +1,193 @@
+// Marker centroids that do not depend on how the camera subsampled its chroma (issue 24): isolated spheres of
+// 10–50 px rendered by the simulator (exact silhouettes, shading, textured background), encoded with each 4:2:0
+// chroma subsampling of sim::ChromaSubsampling (made by the simulator's own filters, not the detector's kernel)
+// and as BGR, detected with the frame's chroma siting; errors against the silhouette's area centroid.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "edge/detect/marker_detector.h"
+#include "sim/render/yuv.h"
+#include "sim/scenario.h"
+#include "tests/edge/rendered_markers.h"
+#include "tests/testing/test_support.h"
+
+namespace lightcap::edge {
+namespace {
+
+using testing::MarkerScene;
+using testing::MarkerTruth;
+
+constexpr int kWidth = 480, kHeight = 360;
+constexpr int kMarkersPerFrame = 10;
+// 2 DN read noise per channel of the delivered 8-bit frame (the issue's acceptance).
+const sim::SensorNoise kNoise{2.0, 0.0};
+
+// Size bins by the silhouette's diameter (pixels): [10, 20), [20, 30), [30, 50].
+int BinOf(double d) { return d < 20 ? 0 : d < 30 ? 1 : 2; }
+const char* kBinNames[] = {"10-20 px", "20-30 px", "30-50 px"};
+
+struct Tally {
+  int n = 0;
+  double sx = 0, sy = 0, s2 = 0, sigma2 = 0;
+  void Add(const Eigen::Vector2d& e, double sigma) {
+    ++n, sx += e.x(), sy += e.y(), s2 += e.squaredNorm(), sigma2 += sigma * sigma;
+  }
+  double Rms() const { return n ? std::sqrt(s2 / n) : 0; }           // 2-D
+  double RmsAxis() const { return n ? std::sqrt(s2 / (2.0 * n)) : 0; }  // per axis
+  double SigmaRms() const { return n ? std::sqrt(sigma2 / n) : 0; }
+  double BiasMax() const { return n ? std::max(std::abs(sx), std::abs(sy)) / n : 0; }
+};
+
+struct Result {
+  Tally all;
+  Tally bin[3];
+  std::map<int, Tally> cls;
+  int expected = 0, found = 0, extra = 0;
+};
+
+std::vector<MarkerColorClass> Classes() {
+  static const sim::Scenario scenario =
+      sim::LoadScenario(lightcap::testing::SourceDir() / "sim/scenarios/default.yaml");
+  return scenario.studio.rig->color_classes;
+}
+
+// One input: BGR (subsampling empty) or YUV with a subsampling, NV12 or I420.
+struct Input {
+  std::string name;
+  bool bgr = false;
+  sim::ChromaSubsampling subsampling = sim::ChromaSubsampling::kAverage2x2;
+  bool nv12 = true;
+};
+
+std::vector<Input> Inputs() {
+  std::vector<Input> in{{"bgr", true}};
+  for (const sim::ChromaSubsampling s : sim::kAllChromaSubsamplings) {
+    in.push_back({std::string(sim::ChromaSubsamplingName(s)) + "/nv12", false, s, true});
+  }
+  in.push_back({"top_left/i420", false, sim::ChromaSubsampling::kTopLeft, false});
+  return in;
+}
+
+std::vector<MarkerDetection> Detect(MarkerDetector& detector, const cv::Mat& bgr, const Input& input) {
+  std::vector<uint8_t> yuv;
+  FrameView view;
+  std::string why;
+  if (input.bgr) {
+    EXPECT_TRUE(MakeFrameView(PixelFormat::kBgr, bgr.data, bgr.total() * 3, bgr.cols, bgr.rows, bgr.step, &view, &why));
+  } else {
+    yuv = sim::BgrToYuv420Subsampled(bgr, input.subsampling, input.nv12);
+    EXPECT_TRUE(MakeFrameView(input.nv12 ? PixelFormat::kNv12 : PixelFormat::kI420, yuv.data(), yuv.size(), bgr.cols,
+                              bgr.rows, 0, &view, &why));
+    view.siting = sim::SitingOf(input.subsampling);
+  }
+  std::vector<MarkerDetection> out;
+  EXPECT_TRUE(detector.Detect(view, &out, &why)) << why;
+  if (getenv("DBG")) {
+    const auto& r = detector.last_stats().rejects;
+    std::printf("%s: %zu found; cand %d small %d large %d lowq %d border %d\n", input.name.c_str(), out.size(),
+                detector.last_stats().candidates, r.too_small, r.too_large, r.low_quality, r.at_border);
+  }
+  return out;
+}
+
+void Score(const std::vector<MarkerDetection>& found, const MarkerScene& scene, Result* r) {
+  r->expected += static_cast<int>(scene.truth.size());
+  std::vector<bool> used(found.size(), false);
+  for (const MarkerTruth& t : scene.truth) {
+    int best = -1;
+    double best_d = 2.0;
+    for (std::size_t k = 0; k < found.size(); ++k) {
+      const double d = (Eigen::Vector2d(found[k].x, found[k].y) - t.centroid_px).norm();
+      if (!used[k] && found[k].color_class == t.color_class && d < best_d) best = static_cast<int>(k), best_d = d;
+    }
+    if (best < 0) {
+      if (getenv("DBG")) {
+        for (const auto& d : found) std::printf("  miss cls %d truth %.2f %.2f (d %.1f) nearest? det cls %d %.2f %.2f area %.1f q %.2f\n", t.color_class, t.centroid_px.x(), t.centroid_px.y(), t.diameter_px, d.color_class, d.x, d.y, d.area_px, d.quality);
+      }
+      continue;
+    }
+    used[static_cast<std::size_t>(best)] = true;
+    ++r->found;
+    const Eigen::Vector2d e = Eigen::Vector2d(found[best].x, found[best].y) - t.centroid_px;
+    r->all.Add(e, found[best].sigma_px);
+    r->bin[BinOf(t.diameter_px)].Add(e, found[best].sigma_px);
+    r->cls[t.color_class].Add(e, found[best].sigma_px);
+  }
+  for (bool u : used) r->extra += !u;
+}
+
+// Scenes of the test: `frames` frames of 10 markers each, seeds from `seed`.
+std::vector<MarkerScene> Scenes(int frames, uint64_t seed) {
+  std::vector<MarkerScene> scenes;
+  for (int f = 0; f < frames; ++f) {
+    scenes.push_back(testing::MakeIsolatedMarkerScene(Classes(), kWidth, kHeight, kMarkersPerFrame, 10.0, 50.0,
+                                                      seed + 7919 * f));
+  }
+  return scenes;
+}
+
+void Print(const std::string& name, const char* noise, const Result& r) {
+  std::printf("%-18s %-6s found %d/%d extra %d  RMS %.4f px  max|bias| %.4f px  sigma ratio", name.c_str(), noise,
+              r.found, r.expected, r.extra, r.all.Rms(), r.all.BiasMax());
+  for (const Tally& b : r.bin) std::printf(" %.2f", b.n ? b.RmsAxis() / b.SigmaRms() : 0.0);
+  std::printf("  per class bias");
+  for (const auto& [c, t] : r.cls) std::printf(" %.4f", t.BiasMax());
+  std::printf("\n");
+}
+
+// Noise-free: every marker found with its colour, nothing else; centroid RMS ≤ 0.02 px for every input, and no
+// colour class biased by more than 0.01 px on either axis (the issue's acceptance). What remains is the coverage
+// estimate in the sRGB-encoded domain and the aliasing of the 2 × 2 blocks (0.013 px on the 2 × 2 average).
+TEST(ChromaSiting, NoiseFreeCentroidsDoNotDependOnTheSubsampling) {
+  std::optional<MarkerDetector> detector = MarkerDetector::Create(Classes(), {}, nullptr);
+  ASSERT_TRUE(detector);
+  const std::vector<MarkerScene> scenes = Scenes(24, 11);
+  std::vector<cv::Mat> frames;
+  for (std::size_t f = 0; f < scenes.size(); ++f) frames.push_back(testing::RenderScene(scenes[f], {}, f));
+  for (const Input& input : Inputs()) {
+    Result r;
+    for (std::size_t f = 0; f < scenes.size(); ++f) Score(Detect(*detector, frames[f], input), scenes[f], &r);
+    Print(input.name, "clean", r);
+    EXPECT_GE(r.expected, 200);
+    EXPECT_EQ(r.found, r.expected) << input.name;
+    EXPECT_EQ(r.extra, 0) << input.name;
+    EXPECT_LE(r.all.Rms(), 0.02) << input.name;
+    for (const auto& [c, t] : r.cls) EXPECT_LE(t.BiasMax(), 0.01) << input.name << " class " << c;
+  }
+}
+
+// With 2 DN of noise: RMS ≤ 0.07 px; the stated σ honest in every size bin (RMS error per axis / RMS stated σ in
+// [0.7, 1.5]); per colour class the mean error within 0.01 px plus its own sampling error (3·RMS/√n: the mean of
+// n noisy errors scatters by RMS/√n about the bias). 100 % found, none extra.
+TEST(ChromaSiting, NoisyCentroidsAndTheirSigmaDoNotDependOnTheSubsampling) {
+  std::optional<MarkerDetector> detector = MarkerDetector::Create(Classes(), {}, nullptr);
+  ASSERT_TRUE(detector);
+  const std::vector<MarkerScene> scenes = Scenes(36, 23);
+  std::vector<cv::Mat> frames;
+  for (std::size_t f = 0; f < scenes.size(); ++f) frames.push_back(testing::RenderScene(scenes[f], kNoise, 100 + f));
+  for (const Input& input : Inputs()) {
+    Result r;
+    for (std::size_t f = 0; f < scenes.size(); ++f) Score(Detect(*detector, frames[f], input), scenes[f], &r);
+    Print(input.name, "2 DN", r);
+    EXPECT_GE(r.expected, 300);
+    EXPECT_EQ(r.found, r.expected) << input.name;
+    EXPECT_EQ(r.extra, 0) << input.name;
+    EXPECT_LE(r.all.Rms(), 0.07) << input.name;
+    for (int b = 0; b < 3; ++b) {
+      ASSERT_GE(r.bin[b].n, 50) << kBinNames[b];
+      const double ratio = r.bin[b].RmsAxis() / r.bin[b].SigmaRms();
+      EXPECT_GE(ratio, 0.7) << input.name << " " << kBinNames[b];
+      EXPECT_LE(ratio, 1.5) << input.name << " " << kBinNames[b];
+    }
+    for (const auto& [c, t] : r.cls) {
+      EXPECT_LE(t.BiasMax(), 0.01 + 3.0 * t.RmsAxis() / std::sqrt(t.n)) << input.name << " class " << c;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace lightcap::edge
