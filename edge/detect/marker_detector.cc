@@ -412,15 +412,16 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
   if (std::abs(ring_d) < 1.0) ring_d = ring_d < 0 ? -1.0 : 1.0;
 
   // Weights: interior 1; inner and outer boundary blocks their coverage c.
-  double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  double sw = 0, sx = 0, sy = 0, ssw = 0, ssx = 0, ssy = 0, sxx = 0, sxy = 0, syy = 0;
   double svar = 0, svar_x = 0, svar_y = 0, svar_xx = 0, svar_yy = 0;  // Σ σ_w²·{1, x, y, x², y²}
   for (int j = 0; j < wh; ++j) {
     for (int i = 0; i < ww; ++i) {
       const std::size_t b = at(i, j);
       const float k = kind[b];
       double weight = 0.0, weight_var = 0.0, shift_x = 0.0, shift_y = 0.0;  // Σ weight·(x − x_b) of the block
+      double shape_weight = 0.0;  // the weight as a coverage, for the region's shape (second moments)
       if (k == 2) {
-        weight = 1.0;
+        weight = shape_weight = 1.0;
         const double chroma_part = (proj(b) - ring_p) / (kappa * ring_d);
         shift_x = chroma_part * site_dx, shift_y = chroma_part * site_dy;
       } else if (k == 1 || k == 4) {
@@ -452,6 +453,7 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
         const double a = std::abs((mk_proj - pg) / (kappa * denominator));
         const double raw = 1.0 - (chan(2, b) - proj(b) / kappa) / denominator;
         weight = std::clamp(raw, std::min(0.0, 1.0 - a) - kWeightMargin, std::max(1.0, a) + kWeightMargin);
+        shape_weight = std::clamp(raw, -kWeightMargin, 1.0 + kWeightMargin);
         if (weight == raw) {
           const double chroma_part = (proj(b) - pg) / (kappa * denominator);
           shift_x = chroma_part * site_dx - chan(4, b) / (4.0 * denominator);
@@ -464,12 +466,13 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
       if (weight == 0.0 && weight_var == 0.0) continue;
       const double px = 2.0 * (wx0 + i) + 0.5, py = 2.0 * (wy0 + j) + 0.5;
       sw += weight, sx += weight * px + shift_x, sy += weight * py + shift_y;
-      sxx += weight * px * px, sxy += weight * px * py, syy += weight * py * py;
+      ssw += shape_weight, ssx += shape_weight * px, ssy += shape_weight * py;
+      sxx += shape_weight * px * px, sxy += shape_weight * px * py, syy += shape_weight * py * py;
       svar += weight_var, svar_x += weight_var * px, svar_y += weight_var * py;
       svar_xx += weight_var * px * px, svar_yy += weight_var * py * py;
     }
   }
-  if (!(sw > 0.0)) {
+  if (!(sw > 0.0) || !(ssw > 0.0)) {
     ++stats_.rejects.too_small;
     return false;
   }
@@ -479,15 +482,19 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
   d.y = sy / sw;
   d.area_px = 4.0 * sw;
   // Covariance of the region: the blocks' weighted scatter plus each block's own 2 × 2 px extent (2²/12).
-  const double cxx = sxx / sw - d.x * d.x + 1.0 / 3.0, cyy = syy / sw - d.y * d.y + 1.0 / 3.0;
-  const double cxy = sxy / sw - d.x * d.y;
+  // The shape is the coverage weights' (each clamped to [−½, 1½]): where the chroma is sited off the block centre
+  // a block's luma and chroma parts see different pixels, so its centroid weight is no coverage; their sum is.
+  const double mx = ssx / ssw, my = ssy / ssw;
+  const double cxx = sxx / ssw - mx * mx + 1.0 / 3.0, cyy = syy / ssw - my * my + 1.0 / 3.0;
+  const double cxy = sxy / ssw - mx * my;
   const double half_tr = 0.5 * (cxx + cyy), disc = std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy);
   const double l1 = half_tr + disc, l2 = std::max(half_tr - disc, 0.0);
   d.major_axis_px = 4.0 * std::sqrt(l1);
   d.minor_axis_px = 4.0 * std::sqrt(l2);
   d.axis_ratio = l1 > 0 ? std::sqrt(l2 / l1) : 0.0;
   const double ellipse_area = 4.0 * std::numbers::pi * std::sqrt(l1 * l2);
-  d.fill_ratio = ellipse_area > 0 ? std::min(d.area_px, ellipse_area) / std::max(d.area_px, ellipse_area) : 0.0;
+  const double shape_area = 4.0 * ssw;
+  d.fill_ratio = ellipse_area > 0 ? std::min(shape_area, ellipse_area) / std::max(shape_area, ellipse_area) : 0.0;
   double su = 0, sv = 0, snorm = 0;
   for (std::size_t b = 0; b < nw; ++b) {
     if (kind[b] != 1 && kind[b] != 2) continue;

@@ -24,7 +24,6 @@
 #include "host/calib/reprojection_cost.h"
 #include "host/register/rig_costs.h"
 #include "host/register/rig_geometry.h"
-#include "host/register/sphere_centroid.h"
 #include "host/register/still_window.h"
 
 namespace lightcap::reg {
@@ -656,11 +655,8 @@ bool RegistrationOptions::Check(std::string* why) const {
   return true;
 }
 
-namespace {
-
-// Steps 1–6 with every observation taken as the projection of its marker's centre.
-RigPoseEstimate EstimateOnCentres(const Rig& rig, const std::vector<WitnessCamera>& cams,
-                                  const std::vector<MarkerObservation>& obs, const RegistrationOptions& options) {
+RigPoseEstimate EstimateRigPose(const Rig& rig, const std::vector<WitnessCamera>& cams,
+                                const std::vector<MarkerObservation>& obs, const RegistrationOptions& options) {
   RigPoseEstimate failed;
   failed.marker_world.assign(rig.markers.size(), Eigen::Vector3d::Zero());
   failed.marker_found.assign(rig.markers.size(), false);
@@ -747,28 +743,6 @@ RigPoseEstimate EstimateOnCentres(const Rig& rig, const std::vector<WitnessCamer
     }
   }
   return main.estimate;
-}
-
-}  // namespace
-
-RigPoseEstimate EstimateRigPose(const Rig& rig, const std::vector<WitnessCamera>& cams,
-                                const std::vector<MarkerObservation>& obs, const RegistrationOptions& options) {
-  RigPoseEstimate e = EstimateOnCentres(rig, cams, obs, options);
-  e.sphere_offset_px.assign(e.used.size(), Eigen::Vector2d::Zero());
-  // The sphere model: the offsets at the first pose are off by a fraction of themselves (the pose moved by them);
-  // the second pass takes the remainder to second order, like CorrectCircleCentroids.
-  for (int pass = 0; pass < 2 && e.ok; ++pass) {
-    std::vector<Eigen::Vector2d> offset_of_obs;
-    const std::vector<MarkerObservation> corrected = CorrectSphereCentroids(rig, cams, obs, e, &offset_of_obs);
-    RigPoseEstimate next = EstimateOnCentres(rig, cams, corrected, options);
-    if (!next.ok) break;  // keep the pose of the centres (a failure here would be the model's, not the data's)
-    next.sphere_offset_px.clear();
-    for (const AssignedObservation& a : next.used) {
-      next.sphere_offset_px.push_back(offset_of_obs[static_cast<std::size_t>(a.observation)]);
-    }
-    e = std::move(next);
-  }
-  return e;
 }
 
 }  // namespace lightcap::reg

@@ -92,11 +92,8 @@ struct RigPoseEstimate {
   double rms_px = 0;    // RMS of the used observations' reprojection errors (pixels)
   double motion_m = 0;  // rig motion over the window: largest per-camera centroid drift scaled to metres
   std::vector<AssignedObservation> used;
-  // Per entry of `used`: reprojection error at T_world_rig, predicted silhouette centroid − observed (pixels).
+  // Per entry of `used`: reprojection error at T_world_rig, projected − observed (pixels).
   std::vector<Eigen::Vector2d> residual_px;
-  // Per entry of `used`: the sphere model's offset δ = silhouette centroid − projected centre at T_world_rig
-  // (host/register/sphere_centroid.h), pixels; observed − δ is what the centre's projection was fitted to.
-  std::vector<Eigen::Vector2d> sphere_offset_px;
   std::vector<std::pair<int, std::string>> rejected;  // (input observation, reason: "ghost", "outlier 7.1σ", ...)
   // Per rig marker: its triangulated world position (metres) and whether it was found. Unfound markers hold
   // T_world_rig · position_rig (never NaN).
@@ -136,10 +133,8 @@ std::vector<MarkerObservation> ReadMarkerObservations(const session::SessionPath
                                                       const std::vector<WitnessCamera>& cameras, int64_t begin_ns,
                                                       int64_t end_ns);
 
-// The rig pose from the observations of one capture window (docs/registration.md "Method", steps 1–6), each
-// observation read as the silhouette centroid of its marker's sphere (the rig's diameter_m; "Sphere model": the
-// pose is estimated on the centres' projections, then twice more with the observations corrected by the
-// sphere's offset at the previous pose). Never throws for bad data: failures are `ok = false` with the problem. Options that fail Check give a failed estimate.
+// The rig pose from the observations of one capture window (docs/registration.md "Method", steps 1–6). Never
+// throws for bad data: failures are `ok = false` with the problem. Options that fail Check give a failed estimate.
 RigPoseEstimate EstimateRigPose(const Rig& rig, const std::vector<WitnessCamera>& cams,
                                 const std::vector<MarkerObservation>& obs, const RegistrationOptions& options);
 
