@@ -36,7 +36,7 @@ if(LIGHTCAP_BUILD_EDGE)
 endif()
 lightcap_find(OpenCV DEBIAN libopencv-dev COMPONENTS ${_lightcap_opencv_components})
 
-if(LIGHTCAP_BUILD_EDGE OR LIGHTCAP_BUILD_HOST)
+if(LIGHTCAP_BUILD_EDGE OR LIGHTCAP_BUILD_HOST OR LIGHTCAP_FUZZ)  # fuzz: serve.json's reader links libzmq
   lightcap_find(cppzmq DEBIAN "cppzmq-dev libzmq3-dev")
 endif()
 if(LIGHTCAP_BUILD_EDGE)

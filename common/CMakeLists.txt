@@ -19,6 +19,6 @@ lightcap_add_library(common
 # lightcap::net: CurveZMQ key files and the ZAP handler (common/net/), shared by the edge, the host and the tests.
 # The only part of common/ that needs libzmq, so a target of its own: what does not talk ZeroMQ never links it.
 # cppzmq (and libzmq with it) is found for the edge or the host builds only (cmake/LightcapDependencies.cmake).
-if(LIGHTCAP_BUILD_EDGE OR LIGHTCAP_BUILD_HOST)
+if(LIGHTCAP_BUILD_EDGE OR LIGHTCAP_BUILD_HOST OR LIGHTCAP_FUZZ)  # fuzz: edge.yaml's reader
   lightcap_add_library(net SOURCES net/curve.cc net/zap.cc PUBLIC_DEPS lightcap::common cppzmq)
 endif()

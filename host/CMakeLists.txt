@@ -1,4 +1,17 @@
 # lightcap::host and the lightcap CLI: ingest, calibration, registration, probe, lights, export.
+lightcap_find(nlohmann_json DEBIAN nlohmann-json3-dev)
+# lightcap::host_files: the host's readers of files, images and control requests, and nothing that needs Ceres, so
+# that the fuzz targets reach them without compiling the solvers (a LIGHTCAP_FUZZ tree builds only this of host/;
+# docs/fuzzing.md). lightcap::host links it.
+lightcap_add_library(host_files
+  SOURCES lights/lights_file_reader.cc lights/probe_views.cc lights/radiometric.cc lights/blob_detector.cc
+          probe/probe_image.cc
+          register/hand_eye_file.cc serve/control_request.cc serve/control_client.cc
+  PUBLIC_DEPS lightcap::common opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
+  PRIVATE_DEPS yaml-cpp cppzmq)
+if(NOT LIGHTCAP_BUILD_HOST)
+  return()
+endif()
 lightcap_find(CLI11 DEBIAN libcli11-dev)
 set(calib_sources calib/calibration_data.cc calib/pose_manifold.cc calib/bundle_adjustment.cc calib/intrinsics_init.cc
                   calib/image_observations.cc calib/extrinsics_init.cc calib/calibrator.cc calib/pose_conversion.cc
@@ -10,22 +23,20 @@ set(register_sources register/rig_registration.cc register/rig_geometry.cc regis
 set(report_sources report/plot.cc)
 list(APPEND report_sources report/floor_illuminance.cc report/report_inputs.cc report/report_plots.cc
                            report/light_report.cc)
-lightcap_find(nlohmann_json DEBIAN nlohmann-json3-dev)
-set(lights_sources lights/probe_rays.cc lights/probe_views.cc lights/light_triangulation.cc lights/blob_matching.cc
+set(lights_sources lights/probe_rays.cc lights/light_triangulation.cc lights/blob_matching.cc
                    lights/falloff_fit.cc lights/light_estimator.cc lights/lights_file.cc lights/light_compare.cc
-                   lights/synthetic_lights.cc lights/radiometric.cc)
-list(APPEND lights_sources lights/blob_detector.cc)
+                   lights/synthetic_lights.cc)
 lightcap_find(TinyGLTF DEBIAN libtinygltf-dev)
 set(export_sources export/spot_cone.cc export/export_scene.cc export/gltf_writer.cc export/usd_writer.cc
                    export/ies_writer.cc export/json_writer.cc)
 set(probe_sources probe/hdr_merge.cc)
 list(APPEND probe_sources probe/gphoto_camera.cc probe/probe_capture.cc probe/response_recovery.cc)
 lightcap_find(OpenCV DEBIAN libopencv-dev COMPONENTS photo)  # cv::createCalibrateDebevec
-set(serve_sources serve/ingest.cc serve/status.cc serve/server.cc serve/control_client.cc)
+set(serve_sources serve/ingest.cc serve/status.cc serve/server.cc)
 lightcap_add_library(host
   SOURCES ${calib_sources} ${register_sources} ${report_sources} ${lights_sources} ${export_sources} ${probe_sources}
           ${serve_sources}
-  PUBLIC_DEPS lightcap::common Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
+  PUBLIC_DEPS lightcap::common lightcap::host_files Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
   PRIVATE_DEPS yaml-cpp cppzmq lightcap::net)
 lightcap_add_executable(lightcap
   SOURCES cli/main.cc cli/version_command.cc cli/check_command.cc cli/log_command.cc cli/simulate_command.cc

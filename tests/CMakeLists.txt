@@ -13,6 +13,9 @@ if(LIGHTCAP_BUILD_HOST AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/host/CMakeLists.t
 endif()
 if(LIGHTCAP_BUILD_HOST AND LIGHTCAP_BUILD_SIM AND LIGHTCAP_BUILD_EDGE)
   add_subdirectory(e2e)
+  if(NOT LIGHTCAP_FUZZ)
+    add_subdirectory(fuzz)  # the readers' contract over the committed fuzz seeds (the fuzz targets: LIGHTCAP_FUZZ)
+  endif()
 endif()
 # The layering check as a test too, so that ctest reports it by name.
 add_test(NAME layering.edge_common_sim_never_include_host

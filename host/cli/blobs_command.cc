@@ -20,6 +20,7 @@
 #include "host/cli/progress_line.h"
 #include "host/lights/blob_detector.h"
 #include "host/probe/hdr_merge.h"
+#include "host/probe/probe_image.h"
 
 namespace lightcap::cli {
 namespace {
@@ -34,23 +35,6 @@ struct BlobsArgs {
   bool from_brackets = false;  // merge the LDR brackets even where a capture has an HDR file
 };
 
-// The linear HDR image of a capture as CV_32FC3 (B G R); one-line InputError when it cannot be read.
-cv::Mat ReadProbeImage(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path.string() + ": no such file");
-  const std::string name = path.string();
-  if (!cv::haveImageReader(name)) {
-    throw InputError(
-        name + ": this OpenCV cannot read " + path.extension().string() +
-        (path.extension() == ".exr" ? " (built without OpenEXR, or OPENCV_IO_ENABLE_OPENEXR=0: use .hdr)" : " files"));
-  }
-  cv::Mat image = cv::imread(name, cv::IMREAD_ANYDEPTH | cv::IMREAD_COLOR);
-  if (image.empty()) throw InputError(name + ": unreadable image");
-  if (image.type() != CV_32FC3)
-    throw InputError(name + ": not a linear HDR image (32-bit float RGB; .hdr or .exr), OpenCV type " +
-                     std::to_string(image.type()));
-  return image;
-}
-
 // A capture's LDR brackets merged with the probe camera's response (host/probe/hdr_merge.h): the radiance and the
 // "clipped in the shortest exposure" mask for the blob detector.
 probe::HdrMerge MergeCapture(const session::SessionPaths& paths, const session::ProbeCapture& capture,
@@ -59,11 +43,7 @@ probe::HdrMerge MergeCapture(const session::SessionPaths& paths, const session::
   for (const session::ProbeBracket& b : capture.brackets) {
     const std::filesystem::path path = paths.Resolve(b.file);
     if (!std::filesystem::exists(path)) throw InputError(path.string() + ": no such file");
-    cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-    if (image.empty()) throw InputError(path.string() + ": unreadable image");
-    if (image.type() != CV_8UC3 && image.type() != CV_16UC3)
-      throw InputError(path.string() + ": not an 8- or 16-bit RGB exposure (OpenCV type " +
-                       std::to_string(image.type()) + ")");
+    cv::Mat image = probe::ReadBracketImage(path);
     if ((image.type() == CV_8UC3) != (response.max_dn <= 255))
       throw InputError(path.string() + ": " + (image.type() == CV_8UC3 ? "8" : "16") +
                        "-bit exposure, but the probe response (probes/response.yaml) has max DN " +
@@ -139,7 +119,7 @@ int Run(const BlobsArgs& args) {
                                                   std::to_string(c.probe_index) + " (merged brackets)");
         } else {
           const std::filesystem::path path = paths.Resolve(c.hdr_file);
-          detections[i] = lights::DetectBlobs(ReadProbeImage(path), probe.intrinsics, options, {}, path.string());
+          detections[i] = lights::DetectBlobs(probe::ReadProbeImage(path), probe.intrinsics, options, {}, path.string());
         }
       } catch (...) {
         errors[i] = std::current_exception();

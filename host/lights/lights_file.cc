@@ -1,4 +1,5 @@
-// out/lights.json: the light estimates as JSON (nlohmann), checked finite before writing; the reader of compare.
+// out/lights.json: the light estimates as JSON (nlohmann), checked finite before writing (the reader:
+// lights_file_reader.cc).
 #include "host/lights/lights_file.h"
 
 #include <nlohmann/json.hpp>
@@ -7,7 +8,6 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "common/base/error.h"
 #include "common/io/text_file.h"
 
 namespace lightcap::lights {
@@ -83,30 +83,6 @@ Json LightJson(const LightEstimate& l) {
   return j;
 }
 
-[[noreturn]] void Bad(const std::filesystem::path& path, const std::string& field, const std::string& problem) {
-  throw InputError(InputLocation{path.string(), 0, field}, problem);
-}
-
-std::optional<Eigen::Vector3d> ReadVec(const Json& j, const char* key, const std::filesystem::path& path,
-                                       const std::string& where) {
-  if (!j.contains(key) || j[key].is_null()) return std::nullopt;
-  const Json& v = j[key];
-  if (!v.is_array() || v.size() != 3) Bad(path, where + "." + key, "expected 3 numbers or null");
-  Eigen::Vector3d out;
-  for (int i = 0; i < 3; ++i) {
-    if (!v[i].is_number()) Bad(path, where + "." + key, "expected 3 numbers or null");
-    out(i) = v[i].get<double>();
-  }
-  return out;
-}
-
-std::optional<double> ReadNum(const Json& j, const char* key, const std::filesystem::path& path,
-                              const std::string& where) {
-  if (!j.contains(key) || j[key].is_null()) return std::nullopt;
-  if (!j[key].is_number()) Bad(path, where + "." + key, "expected a number or null");
-  return j[key].get<double>();
-}
-
 }  // namespace
 
 std::string LightsJson(const LightEstimates& e, const LightsFileMeta& meta) {
@@ -156,46 +132,6 @@ void WriteLightsFile(const LightEstimates& estimates, const LightsFileMeta& meta
     std::filesystem::create_directories(path.parent_path(), ec);
   }
   WriteTextFileAtomically(path, text);
-}
-
-std::vector<LightRecord> ReadLightsFile(const std::filesystem::path& path) {
-  const std::string text = ReadTextFile(path);
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    Bad(path, "", std::string("not JSON: ") + e.what());
-  }
-  if (!j.is_object() || !j.contains("format") || !j["format"].is_string())
-    Bad(path, "format", "missing (expected \"lightcap.lights/1\")");
-  if (j["format"].get<std::string>() != kLightsFormat)
-    Bad(path, "format", "'" + j["format"].get<std::string>() + "' is not " + kLightsFormat);
-  if (!j.contains("lights") || !j["lights"].is_array()) Bad(path, "lights", "missing or not an array");
-  std::vector<LightRecord> out;
-  for (std::size_t i = 0; i < j["lights"].size(); ++i) {
-    const Json& l = j["lights"][i];
-    const std::string where = "lights[" + std::to_string(i) + "]";
-    if (!l.is_object() || !l.contains("id") || !l["id"].is_string()) Bad(path, where + ".id", "missing");
-    LightRecord r;
-    r.id = l["id"].get<std::string>();
-    r.status = l.contains("status") && l["status"].is_string() ? l["status"].get<std::string>() : "";
-    r.position_m = ReadVec(l, "position_m", path, where);
-    r.position_sigma_m = ReadVec(l, "position_sigma_m", path, where);
-    r.direction = ReadVec(l, "direction", path, where);
-    r.direction_sigma_deg = ReadNum(l, "direction_sigma_deg", path, where);
-    r.k1 = ReadNum(l, "k1", path, where);
-    r.k1_sigma = ReadNum(l, "k1_sigma", path, where);
-    r.k2 = ReadNum(l, "k2", path, where);
-    r.k2_sigma = ReadNum(l, "k2_sigma", path, where);
-    r.cutoff_half_angle_deg = ReadNum(l, "cutoff_half_angle_deg", path, where);
-    r.intensity_cd = ReadNum(l, "intensity_cd", path, where);
-    r.intensity_sigma_cd = ReadNum(l, "intensity_sigma_cd", path, where);
-    r.beam_angle_deg = ReadNum(l, "beam_angle_deg", path, where);
-    r.beam_angle_sigma_deg = ReadNum(l, "beam_angle_sigma_deg", path, where);
-    r.num_probes = static_cast<int>(ReadNum(l, "num_probes", path, where).value_or(0));
-    out.push_back(r);
-  }
-  return out;
 }
 
 }  // namespace lightcap::lights

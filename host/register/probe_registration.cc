@@ -20,7 +20,6 @@
 namespace lightcap::reg {
 namespace {
 
-using Mat6 = Eigen::Matrix<double, 6, 6>;
 using report::Fixed;
 using report::Num;
 using report::YamlList;
@@ -42,36 +41,6 @@ std::string Vec3Yaml(const Eigen::Vector3d& v) { return YamlList({v.x(), v.y(), 
 double Clean(double v) { return std::isfinite(v) ? v : 0.0; }
 
 }  // namespace
-
-RigCamPrior ReadHandEyeFile(const std::filesystem::path& path) {
-  const YamlDocument doc = YamlDocument::FromFile(path);
-  const YamlNode root = doc.Root();
-  const std::string format = root.Required("format").AsString();
-  if (format != kHandEyeFormat) {
-    root.Required("format").Fail("expected '" + std::string(kHandEyeFormat) + "', got '" + format + "'");
-  }
-  RigCamPrior prior;
-  prior.source = "hand_eye";
-  prior.T_rig_cam = ParsePoseNode(root.Required("T_rig_cam"));
-  const YamlNode sigma_node = root.Required("pose_sigma");
-  const std::vector<double> sigma = sigma_node.AsDoubles(6);
-  for (int i = 0; i < 6; ++i) {
-    if (sigma[i] < 0) sigma_node.Fail("σs must be ≥ 0");
-    prior.covariance(i, i) = sigma[i] * sigma[i];
-  }
-  if (const std::optional<YamlNode> cov = root.Optional("covariance")) {
-    const std::vector<double> c = cov->AsDoubles(36);
-    Mat6 C;
-    for (int i = 0; i < 36; ++i) C(i / 6, i % 6) = c[i];
-    if (!(C - C.transpose()).isZero(1e-9 * std::max(1e-30, C.cwiseAbs().maxCoeff())))
-      cov->Fail("the covariance is not symmetric");
-    Eigen::SelfAdjointEigenSolver<Mat6> es(C);
-    if (es.eigenvalues()(0) < -1e-12 * std::max(1e-30, es.eigenvalues()(5)))
-      cov->Fail("the covariance is not positive semi-definite");
-    prior.covariance = 0.5 * (C + C.transpose());
-  }
-  return prior;
-}
 
 RigCamPrior ResolveRigCam(const session::SessionPaths& paths, const Studio& studio,
                           const std::optional<std::filesystem::path>& hand_eye) {

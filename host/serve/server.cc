@@ -22,6 +22,7 @@
 #include "common/session/session_folder.h"
 #include "common/studio/studio_yaml.h"
 #include "common/wire/envelope.h"
+#include "host/serve/control_request.h"
 #include "host/serve/ingest.h"
 #include "host/serve/status.h"
 
@@ -467,7 +468,9 @@ void Server::ReceiveControl(int64_t now) {
   json reply;
   bool deferred = false;
   try {
-    reply = HandleControl(json::parse(text), now, &deferred);
+    const json request = json::parse(text);
+    const std::string problem = ControlRequestProblem(request);  // a field of the wrong type or range
+    reply = problem.empty() ? HandleControl(request, now, &deferred) : json{{"ok", false}, {"error", problem}};
   } catch (const json::exception& e) {
     reply = json{{"ok", false}, {"error", std::string("control request is not valid JSON: ") + e.what()}};
   }

@@ -145,5 +145,25 @@ TEST(LightsCli, RadiometricCalibrationFeedsEstimate) {
   EXPECT_EQ(r.err.find("radiometric_alpha is not measured"), std::string::npos) << r.err;
 }
 
+// A number JSON allows but a double cannot hold (a damaged lights.json: 1e999) is bad input, not a bug: export and
+// report exit 2 with one line naming the file and the field (it was nlohmann's out_of_range, "internal error",
+// exit 3). The file is a real estimate's lights.json with one number replaced.
+TEST(LightsCli, ANumberOutOfRangeInLightsJsonIsOneLineAndExit2) {
+  const std::filesystem::path dir = testing::ScratchDir() / "overflow";
+  std::filesystem::create_directories(dir / "out");
+  {
+    std::ofstream out(dir / "out" / "lights.json");
+    out << "{\"format\": \"lightcap.lights/1\", \"lights\": [{\"id\": \"light_0\", \"k1\": -0.5},\n"
+        << "  {\"id\": \"light_1\", \"position_m\": [1, 2, 3], \"k1\": 1e999}]}\n";
+  }
+  const std::string want = "lightcap: " + (dir / "out" / "lights.json").string() +
+                           ": lights[1].k1: number out of range (a double holds up to about 1.8e308)\n";
+  for (const char* command : {"export ", "report "}) {
+    const RunResult r = RunCli(command + dir.string());
+    EXPECT_EQ(r.exit_code, 2) << command << r.err;
+    EXPECT_EQ(r.err, want) << command;
+  }
+}
+
 }  // namespace
 }  // namespace lightcap
