@@ -58,7 +58,8 @@ lightcap_add_library(fuzz_contract_host SOURCES contract_host.cc PUBLIC_DEPS lig
 # The scenario and edge.yaml readers are compiled here from their own sources, not as the sim and edge libraries
 # (renderers, sources, libcamera): what they call is listed beside them.
 lightcap_add_library(fuzz_contract_sim
-  SOURCES contract_sim.cc ${PROJECT_SOURCE_DIR}/sim/scenario_yaml.cc
+  SOURCES contract_sim.cc ${PROJECT_SOURCE_DIR}/sim/scenario_yaml.cc ${PROJECT_SOURCE_DIR}/sim/render/bracket.cc
+          ${PROJECT_SOURCE_DIR}/sim/render/random.cc
   PUBLIC_DEPS lightcap::fuzz_contract_common PRIVATE_DEPS yaml-cpp)
 lightcap_add_library(fuzz_contract_edge
   SOURCES contract_edge.cc ${PROJECT_SOURCE_DIR}/edge/config/edge_config.cc
