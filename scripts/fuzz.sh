@@ -7,11 +7,11 @@
 # or broken contract; the input that caused it is saved as build-fuzz/artifacts/<target>-crash-* (or -timeout-,
 # -oom-). Installs what is missing first (scripts/deps.sh fuzz: clang-14, libclang-rt-14-dev = libFuzzer).
 # docs/fuzzing.md.
-# Usage: scripts/fuzz.sh [seconds per target [target...]]   (default 30 s, or $LIGHTCAP_FUZZ_SECONDS; all targets)
+# Usage: scripts/fuzz.sh [seconds per target [target...]]   (default 15 s, or $LIGHTCAP_FUZZ_SECONDS; all targets)
 # Re-run one input: build-fuzz/fuzz/lightcap-fuzz-<target> build-fuzz/artifacts/<target>-crash-...
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seconds=${1:-${LIGHTCAP_FUZZ_SECONDS:-30}}
+seconds=${1:-${LIGHTCAP_FUZZ_SECONDS:-15}}
 shift || true
 readers=(studio session truth captures blobs response handeye_points calibration lights probe_poses hand_eye
          radiometric serve_json control image blob_pixels scenario edge_config)

@@ -147,7 +147,7 @@ TEST(LightsCli, RadiometricCalibrationFeedsEstimate) {
 
 // A number JSON allows but a double cannot hold (a damaged lights.json: 1e999) is bad input, not a bug: export and
 // report exit 2 with one line naming the file and the field (it was nlohmann's out_of_range, "internal error",
-// exit 3). The file is a real estimate's lights.json with one number replaced.
+// exit 3). The file: a minimal lights.json whose second light has k1 = 1e999.
 TEST(LightsCli, ANumberOutOfRangeInLightsJsonIsOneLineAndExit2) {
   const std::filesystem::path dir = testing::ScratchDir() / "overflow";
   std::filesystem::create_directories(dir / "out");
