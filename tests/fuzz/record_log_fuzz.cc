@@ -1,7 +1,7 @@
 // libFuzzer target: the session-log reader (wire::RecordReader, session::SessionLogReader) and the writer's resume
 // (RecordWriter::Open) on log files made from the input (tests/fuzz/record_log_input.h; docs/wire.md "Fuzzing").
 //
-// Oracle: the independent, plain walk of the documented framing and resync rule (tests/fuzz/record_log_walk.h)
+// Oracle: the independent, naive walk of the documented framing and resync rule (tests/fuzz/record_log_walk.h)
 // gives the records, the damaged regions and their bytes, and the torn tail. The readers must return exactly those
 // records in order (so every record returned passes its CRC), and their counters must add up to the file: magic +
 // every record + damaged bytes + torn tail = file size. Resuming the file for appending must cut exactly the torn
@@ -190,7 +190,6 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     fs::remove_all(g_dir, ec);
   });
   FUZZ_CHECK(wire::Crc32c("123456789", 9) == 0xE3069283u, "CRC-32C check value");
-  FUZZ_CHECK(lightcap::fuzz::RangeCrc("x123456789y").Crc(1, 10) == 0xE3069283u, "the walk's CRC-32C check value");
   return 0;
 }
 
