@@ -5,6 +5,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <system_error>
 
@@ -73,6 +74,54 @@ std::size_t EditDistance(std::string_view a, std::string_view b) {
     }
   }
   return d[n][m];
+}
+
+// The 1-based line of a ',' that stands at block level where a node begins (a document's root, after a tag or an
+// anchor, or first on a line), or 0. yaml-cpp 0.7 loops allocating nodes without end on it (docs/fuzzing.md);
+// lightcap's writers never write one. Quotes, comments, flow collections and block
+// scalars are skipped; where the scan is unsure it checks nothing.
+int LineOfHangingComma(const std::string& text) {
+  int depth = 0, line = 0;
+  char quote = 0;               // the open quote of a scalar spanning lines
+  std::ptrdiff_t block = -1;    // the indentation of a block scalar's parent line, while inside it
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    const std::string_view l(text.data() + at, end - at);
+    at = end + 1;
+    ++line;
+    const std::size_t first = l.find_first_not_of(" \t\r");
+    const std::ptrdiff_t indent = first == std::string_view::npos ? -1 : static_cast<std::ptrdiff_t>(first);
+    if (block >= 0 && (indent < 0 || indent > block)) continue;
+    block = -1;
+    if (indent < 0) continue;
+    std::size_t i = first;
+    if (quote == 0 && depth == 0) {  // where a node begins: skip "---", tags and anchors, then look
+      if (l.substr(i, 3) == "---") i = l.find_first_not_of(" \t\r", i + 3);
+      while (i != std::string_view::npos && (l[i] == '!' || l[i] == '&')) {
+        i = l.find_first_of(" \t\r,", i);
+        if (i != std::string_view::npos) i = l.find_first_not_of(" \t\r", i);
+      }
+      if (i != std::string_view::npos && l[i] == ',') return line;
+    }
+    std::size_t last = std::string_view::npos;  // the line's last character outside quotes and comments
+    for (std::size_t k = first; k < l.size(); ++k) {
+      const char c = l[k];
+      const bool token_start = k == first || std::strchr(" \t[{,:", l[k - 1]) != nullptr;
+      if (quote != 0) {
+        if ((c == '\\' && quote == '"') || (c == '\'' && quote == '\'' && k + 1 < l.size() && l[k + 1] == '\'')) ++k;
+        else if (c == quote) quote = 0;
+        continue;
+      }
+      if (c == '#' && token_start) break;
+      if ((c == '\'' || c == '"') && token_start) quote = c;
+      else if (c == '[' || c == '{') ++depth;
+      else if ((c == ']' || c == '}') && depth > 0) --depth;
+      if (c != ' ' && c != '\t' && c != '\r') last = k;
+    }
+    while (last != std::string_view::npos && last > first && std::strchr("+-0123456789", l[last]) != nullptr) --last;
+    if (quote == 0 && depth == 0 && last != std::string_view::npos && (l[last] == '|' || l[last] == '>')) block = indent;
+  }
+  return 0;
 }
 
 }  // namespace
@@ -322,6 +371,8 @@ YamlDocument YamlDocument::FromText(const std::string& text, const std::string& 
   auto source = std::make_shared<YamlNode::Source>();
   source->file = file_name;
   std::vector<YAML::Node> documents;
+  if (const int line = LineOfHangingComma(text); line > 0)
+    throw InputError({file_name, line, ""}, "YAML syntax error: a ',' outside a [ ] or { } list cannot begin a node");
   try {
     documents = YAML::LoadAll(text);
   } catch (const YAML::ParserException& e) {

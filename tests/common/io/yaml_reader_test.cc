@@ -174,5 +174,24 @@ TEST(YamlReaderTest, ClosestNameAcceptsOnlyPlausibleTypos) {
   EXPECT_EQ(ClosestName("translation", known), "");
 }
 
+// yaml-cpp 0.7 loops without end (allocating) on a ',' at block level where a node begins (found by the fuzz
+// targets, docs/fuzzing.md): refused first with the line. A ',' inside flow lists, quotes, comments and block
+// scalars is still read.
+TEST(YamlReaderTest, ACommaWhereABlockNodeBeginsIsRefusedNotAHang) {
+  const std::string want = ": YAML syntax error: a ',' outside a [ ] or { } list cannot begin a node";
+  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText(",s", "c.yaml"); }), "c.yaml:1" + want);
+  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("# c\n, a: 1\n", "c.yaml"); }), "c.yaml:2" + want);
+  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("!nrk,idb", "c.yaml"); }), "c.yaml:1" + want);
+  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("--- &x ,", "c.yaml"); }), "c.yaml:1" + want);
+  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("a: b c\n,0 d\n", "c.yaml"); }), "c.yaml:2" + want);
+  const YamlDocument doc = YamlDocument::FromText(
+      "a: [1\n  , 2]\nb: 'x\n  , y'\nc: |\n  , z\nd: x, y # , w\ne: {p: 1\n , q: 2}\nf: 'it''s'\n", "ok.yaml");
+  EXPECT_EQ(doc.Root().Required("a").AsDoubles(2), (std::vector<double>{1, 2}));
+  EXPECT_EQ(doc.Root().Required("b").AsString(), "x , y");
+  EXPECT_EQ(doc.Root().Required("c").AsString(), ", z\n");
+  EXPECT_EQ(doc.Root().Required("d").AsString(), "x, y");
+  EXPECT_EQ(doc.Root().Required("f").AsString(), "it's");
+}
+
 }  // namespace
 }  // namespace lightcap
