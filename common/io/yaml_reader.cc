@@ -94,28 +94,45 @@ int LineOfHangingComma(const std::string& text) {
     if (block >= 0 && (indent < 0 || indent > block)) continue;
     block = -1;
     if (indent < 0) continue;
-    std::size_t i = first;
-    if (quote == 0 && depth == 0) {  // where a node begins: skip "---", tags and anchors, then look
-      if (l.substr(i, 3) == "---") i = l.find_first_not_of(" \t\r", i + 3);
+    std::size_t i = first, node = std::string_view::npos;  // where a node begins on this line
+    if (quote == 0 && depth == 0) {  // skip "---", tags, anchors (and NULs, which yaml-cpp skips too), then look
+      const std::string_view blank(" \t\r\0", 4);
+      i = l.find_first_not_of(blank, i);
+      if (i != std::string_view::npos && l.substr(i, 3) == "---") i = l.find_first_not_of(blank, i + 3);
       while (i != std::string_view::npos && (l[i] == '!' || l[i] == '&')) {
         i = l.find_first_of(" \t\r,", i);
-        if (i != std::string_view::npos) i = l.find_first_not_of(" \t\r", i);
+        if (i != std::string_view::npos) i = l.find_first_not_of(blank, i);
       }
       if (i != std::string_view::npos && l[i] == ',') return line;
+      node = i;
     }
+    // A quoted scalar or a flow collection that begins the node and ends on this line, followed by ','.
+    const auto comma_after = [&](std::size_t k) {
+      const std::size_t next = l.find_first_not_of(" \t\r", k + 1);
+      return next != std::string_view::npos && l[next] == ',';
+    };
     std::size_t last = std::string_view::npos;  // the line's last character outside quotes and comments
     for (std::size_t k = first; k < l.size(); ++k) {
       const char c = l[k];
       const bool token_start = k == first || std::strchr(" \t[{,:", l[k - 1]) != nullptr;
       if (quote != 0) {
-        if ((c == '\\' && quote == '"') || (c == '\'' && quote == '\'' && k + 1 < l.size() && l[k + 1] == '\'')) ++k;
-        else if (c == quote) quote = 0;
+        if ((c == '\\' && quote == '"') || (c == '\'' && quote == '\'' && k + 1 < l.size() && l[k + 1] == '\'')) {
+          ++k;
+        } else if (c == quote) {
+          quote = 0;
+          if (node != std::string_view::npos && depth == 0 && comma_after(k)) return line;
+        }
         continue;
       }
       if (c == '#' && token_start) break;
-      if ((c == '\'' || c == '"') && token_start) quote = c;
-      else if (c == '[' || c == '{') ++depth;
-      else if ((c == ']' || c == '}') && depth > 0) --depth;
+      if ((c == '\'' || c == '"') && token_start) {
+        quote = c;
+        if (k != node) node = std::string_view::npos;
+      } else if (c == '[' || c == '{') {
+        if (depth++ == 0 && k != node) node = std::string_view::npos;
+      } else if ((c == ']' || c == '}') && depth > 0) {
+        if (--depth == 0 && node != std::string_view::npos && comma_after(k)) return line;
+      }
       if (c != ' ' && c != '\t' && c != '\r') last = k;
     }
     while (last != std::string_view::npos && last > first && std::strchr("+-0123456789", l[last]) != nullptr) --last;

@@ -184,6 +184,10 @@ TEST(YamlReaderTest, ACommaWhereABlockNodeBeginsIsRefusedNotAHang) {
   EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("!nrk,idb", "c.yaml"); }), "c.yaml:1" + want);
   EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("--- &x ,", "c.yaml"); }), "c.yaml:1" + want);
   EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("a: b c\n,0 d\n", "c.yaml"); }), "c.yaml:2" + want);
+  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText(std::string("\0,", 2), "c.yaml"); }), "c.yaml:1" + want);
+  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("'', a", "c.yaml"); }), "c.yaml:1" + want);
+  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("\"x\" ,", "c.yaml"); }), "c.yaml:1" + want);
+  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("[1], 2", "c.yaml"); }), "c.yaml:1" + want);
   const YamlDocument doc = YamlDocument::FromText(
       "a: [1\n  , 2]\nb: 'x\n  , y'\nc: |\n  , z\nd: x, y # , w\ne: {p: 1\n , q: 2}\nf: 'it''s'\n", "ok.yaml");
   EXPECT_EQ(doc.Root().Required("a").AsDoubles(2), (std::vector<double>{1, 2}));
