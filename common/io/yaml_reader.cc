@@ -7,7 +7,12 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <sstream>
 #include <system_error>
+
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+#include <yaml-cpp/yaml.h>
 
 #include "common/base/error.h"
 #include "common/io/text_file.h"
@@ -76,69 +81,54 @@ std::size_t EditDistance(std::string_view a, std::string_view b) {
   return d[n][m];
 }
 
-// The 1-based line of a ',' that stands at block level where a node begins (a document's root, after a tag or an
-// anchor, or first on a line), or 0. yaml-cpp 0.7 loops allocating nodes without end on it (docs/fuzzing.md);
-// lightcap's writers never write one. Quotes, comments, flow collections and block
-// scalars are skipped; where the scan is unsure it checks nothing.
-int LineOfHangingComma(const std::string& text) {
-  int depth = 0, line = 0;
-  char quote = 0;               // the open quote of a scalar spanning lines
-  std::ptrdiff_t block = -1;    // the indentation of a block scalar's parent line, while inside it
-  for (std::size_t at = 0; at < text.size();) {
-    const std::size_t end = std::min(text.find('\n', at), text.size());
-    const std::string_view l(text.data() + at, end - at);
-    at = end + 1;
-    ++line;
-    const std::size_t first = l.find_first_not_of(" \t\r");
-    const std::ptrdiff_t indent = first == std::string_view::npos ? -1 : static_cast<std::ptrdiff_t>(first);
-    if (block >= 0 && (indent < 0 || indent > block)) continue;
-    block = -1;
-    if (indent < 0) continue;
-    std::size_t i = first, node = std::string_view::npos;  // where a node begins on this line
-    if (quote == 0 && depth == 0) {  // skip "---", tags, anchors (and NULs, which yaml-cpp skips too), then look
-      const std::string_view blank(" \t\r\0", 4);
-      i = l.find_first_not_of(blank, i);
-      if (i != std::string_view::npos && l.substr(i, 3) == "---") i = l.find_first_not_of(blank, i + 3);
-      while (i != std::string_view::npos && (l[i] == '!' || l[i] == '&')) {
-        i = l.find_first_of(" \t\r,", i);
-        if (i != std::string_view::npos) i = l.find_first_not_of(blank, i);
-      }
-      if (i != std::string_view::npos && l[i] == ',') return line;
-      node = i;
-    }
-    // A quoted scalar or a flow collection that begins the node and ends on this line, followed by ','.
-    const auto comma_after = [&](std::size_t k) {
-      const std::size_t next = l.find_first_not_of(" \t\r", k + 1);
-      return next != std::string_view::npos && l[next] == ',';
-    };
-    std::size_t last = std::string_view::npos;  // the line's last character outside quotes and comments
-    for (std::size_t k = first; k < l.size(); ++k) {
-      const char c = l[k];
-      const bool token_start = k == first || std::strchr(" \t[{,:", l[k - 1]) != nullptr;
-      if (quote != 0) {
-        if ((c == '\\' && quote == '"') || (c == '\'' && quote == '\'' && k + 1 < l.size() && l[k + 1] == '\'')) {
-          ++k;
-        } else if (c == quote) {
-          quote = 0;
-          if (node != std::string_view::npos && depth == 0 && comma_after(k)) return line;
-        }
-        continue;
-      }
-      if (c == '#' && token_start) break;
-      if ((c == '\'' || c == '"') && token_start) {
-        quote = c;
-        if (k != node) node = std::string_view::npos;
-      } else if (c == '[' || c == '{') {
-        if (depth++ == 0 && k != node) node = std::string_view::npos;
-      } else if ((c == ']' || c == '}') && depth > 0) {
-        if (--depth == 0 && node != std::string_view::npos && comma_after(k)) return line;
-      }
-      if (c != ' ' && c != '\t' && c != '\r') last = k;
-    }
-    while (last != std::string_view::npos && last > first && std::strchr("+-0123456789", l[last]) != nullptr) --last;
-    if (quote == 0 && depth == 0 && last != std::string_view::npos && (l[last] == '|' || l[last] == '>')) block = indent;
+// Counts yaml-cpp's parse events and throws past `limit`: yaml-cpp 0.7 loops without end on some malformed
+// documents (a ',' outside a flow list where a node begins: ",s", "[1], 2"; docs/fuzzing.md), emitting a node
+// per turn without reading a byte. A document of n bytes has fewer than 4n + 64 events, so the limit only stops
+// that loop.
+class EventLimit : public YAML::EventHandler {
+ public:
+  explicit EventLimit(std::size_t text_size) : limit_(4 * text_size + 64) {}
+  void OnDocumentStart(const YAML::Mark& m) override { Tick(m); }
+  void OnDocumentEnd() override { Tick(last_); }
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { Tick(m); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { Tick(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string&) override { Tick(m); }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    Tick(m);
   }
-  return 0;
+  void OnSequenceEnd() override { Tick(last_); }
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    Tick(m);
+  }
+  void OnMapEnd() override { Tick(last_); }
+
+  struct Stuck {
+    YAML::Mark mark;
+  };
+
+ private:
+  void Tick(const YAML::Mark& m) {
+    last_ = m;
+    if (++count_ > limit_) throw Stuck{m};
+  }
+  std::size_t limit_, count_ = 0;
+  YAML::Mark last_;
+};
+
+// Throws an InputError when yaml-cpp would loop on `text` (EventLimit); its own errors are left to LoadAll.
+void RefuseWhatYamlCppLoopsOn(const std::string& text, const std::string& file_name) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  EventLimit limit(text.size());
+  try {
+    while (parser.HandleNextDocument(limit)) {
+    }
+  } catch (const EventLimit::Stuck& stuck) {
+    throw InputError({file_name, LineOfMark(stuck.mark, 0), ""},
+                     "YAML syntax error at column " + std::to_string(stuck.mark.column + 1) +
+                         ": the parser does not advance (a ',' outside a [ ] or { } list?)");
+  } catch (const YAML::Exception&) {
+  }
 }
 
 }  // namespace
@@ -388,8 +378,7 @@ YamlDocument YamlDocument::FromText(const std::string& text, const std::string& 
   auto source = std::make_shared<YamlNode::Source>();
   source->file = file_name;
   std::vector<YAML::Node> documents;
-  if (const int line = LineOfHangingComma(text); line > 0)
-    throw InputError({file_name, line, ""}, "YAML syntax error: a ',' outside a [ ] or { } list cannot begin a node");
+  RefuseWhatYamlCppLoopsOn(text, file_name);
   try {
     documents = YAML::LoadAll(text);
   } catch (const YAML::ParserException& e) {

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "common/base/error.h"
 #include "tests/testing/test_support.h"
@@ -174,20 +176,18 @@ TEST(YamlReaderTest, ClosestNameAcceptsOnlyPlausibleTypos) {
   EXPECT_EQ(ClosestName("translation", known), "");
 }
 
-// yaml-cpp 0.7 loops without end (allocating) on a ',' at block level where a node begins (found by the fuzz
-// targets, docs/fuzzing.md): refused first with the line. A ',' inside flow lists, quotes, comments and block
-// scalars is still read.
-TEST(YamlReaderTest, ACommaWhereABlockNodeBeginsIsRefusedNotAHang) {
-  const std::string want = ": YAML syntax error: a ',' outside a [ ] or { } list cannot begin a node";
-  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText(",s", "c.yaml"); }), "c.yaml:1" + want);
-  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("# c\n, a: 1\n", "c.yaml"); }), "c.yaml:2" + want);
-  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("!nrk,idb", "c.yaml"); }), "c.yaml:1" + want);
-  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("--- &x ,", "c.yaml"); }), "c.yaml:1" + want);
-  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("a: b c\n,0 d\n", "c.yaml"); }), "c.yaml:2" + want);
-  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText(std::string("\0,", 2), "c.yaml"); }), "c.yaml:1" + want);
-  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("'', a", "c.yaml"); }), "c.yaml:1" + want);
-  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("\"x\" ,", "c.yaml"); }), "c.yaml:1" + want);
-  EXPECT_EQ(ErrorOf([] { YamlDocument::FromText("[1], 2", "c.yaml"); }), "c.yaml:1" + want);
+// yaml-cpp 0.7 loops without end (allocating) on a ',' outside a flow list where a node begins (found by the fuzz
+// targets, docs/fuzzing.md): refused with one line naming the file and the line. A ',' inside flow lists, quotes,
+// comments and block scalars is still read.
+TEST(YamlReaderTest, WhatYamlCppLoopsOnIsRefusedNotAHang) {
+  const std::vector<std::pair<std::string, int>> stuck = {
+      {",s", 1}, {"# c\n, a: 1\n", 2}, {"!nrk,idb", 1}, {"--- &x ,", 1},
+      {std::string("\0,", 2), 1}, {"'', a", 1}, {"\"x\" ,", 1}, {"[1], 2", 1}, {"!(W\n[]!!strrW,W\n", 2}};
+  for (const auto& [text, line] : stuck) {
+    const std::string error = ErrorOf([&] { YamlDocument::FromText(text, "c.yaml"); });
+    EXPECT_EQ(error.rfind("c.yaml:" + std::to_string(line) + ": YAML syntax error at column ", 0), 0u) << error;
+    EXPECT_NE(error.find("the parser does not advance"), std::string::npos) << error;
+  }
   const YamlDocument doc = YamlDocument::FromText(
       "a: [1\n  , 2]\nb: 'x\n  , y'\nc: |\n  , z\nd: x, y # , w\ne: {p: 1\n , q: 2}\nf: 'it''s'\n", "ok.yaml");
   EXPECT_EQ(doc.Root().Required("a").AsDoubles(2), (std::vector<double>{1, 2}));
