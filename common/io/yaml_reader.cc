@@ -5,8 +5,14 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <sstream>
 #include <system_error>
+
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+#include <yaml-cpp/yaml.h>
 
 #include "common/base/error.h"
 #include "common/io/text_file.h"
@@ -73,6 +79,56 @@ std::size_t EditDistance(std::string_view a, std::string_view b) {
     }
   }
   return d[n][m];
+}
+
+// Counts yaml-cpp's parse events and throws past `limit`: yaml-cpp 0.7 loops without end on some malformed
+// documents (a ',' outside a flow list where a node begins: ",s", "[1], 2"; docs/fuzzing.md), emitting a node
+// per turn without reading a byte. A document of n bytes has fewer than 4n + 64 events, so the limit only stops
+// that loop.
+class EventLimit : public YAML::EventHandler {
+ public:
+  explicit EventLimit(std::size_t text_size) : limit_(4 * text_size + 64) {}
+  void OnDocumentStart(const YAML::Mark& m) override { Tick(m); }
+  void OnDocumentEnd() override { Tick(last_); }
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { Tick(m); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { Tick(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string&) override { Tick(m); }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    Tick(m);
+  }
+  void OnSequenceEnd() override { Tick(last_); }
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    Tick(m);
+  }
+  void OnMapEnd() override { Tick(last_); }
+
+  struct Stuck {
+    YAML::Mark mark;
+  };
+
+ private:
+  void Tick(const YAML::Mark& m) {
+    last_ = m;
+    if (++count_ > limit_) throw Stuck{m};
+  }
+  std::size_t limit_, count_ = 0;
+  YAML::Mark last_;
+};
+
+// Throws an InputError when yaml-cpp would loop on `text` (EventLimit); its own errors are left to LoadAll.
+void RefuseWhatYamlCppLoopsOn(const std::string& text, const std::string& file_name) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  EventLimit limit(text.size());
+  try {
+    while (parser.HandleNextDocument(limit)) {
+    }
+  } catch (const EventLimit::Stuck& stuck) {
+    throw InputError({file_name, LineOfMark(stuck.mark, 0), ""},
+                     "YAML syntax error at column " + std::to_string(stuck.mark.column + 1) +
+                         ": the parser does not advance (a ',' outside a [ ] or { } list?)");
+  } catch (const YAML::Exception&) {
+  }
 }
 
 }  // namespace
@@ -322,6 +378,7 @@ YamlDocument YamlDocument::FromText(const std::string& text, const std::string& 
   auto source = std::make_shared<YamlNode::Source>();
   source->file = file_name;
   std::vector<YAML::Node> documents;
+  RefuseWhatYamlCppLoopsOn(text, file_name);
   try {
     documents = YAML::LoadAll(text);
   } catch (const YAML::ParserException& e) {

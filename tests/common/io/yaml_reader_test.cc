@@ -6,6 +6,8 @@
 #include <cmath>
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "common/base/error.h"
 #include "tests/testing/test_support.h"
@@ -172,6 +174,27 @@ TEST(YamlReaderTest, ClosestNameAcceptsOnlyPlausibleTypos) {
   EXPECT_EQ(ClosestName("image_widht", known), "image_width");  // one transposition
   EXPECT_EQ(ClosestName("parms", known), "params");
   EXPECT_EQ(ClosestName("translation", known), "");
+}
+
+// yaml-cpp 0.7 loops without end (allocating) on a ',' outside a flow list where a node begins (found by the fuzz
+// targets, docs/fuzzing.md): refused with one line naming the file and the line. A ',' inside flow lists, quotes,
+// comments and block scalars is still read.
+TEST(YamlReaderTest, WhatYamlCppLoopsOnIsRefusedNotAHang) {
+  const std::vector<std::pair<std::string, int>> stuck = {
+      {",s", 1}, {"# c\n, a: 1\n", 2}, {"!nrk,idb", 1}, {"--- &x ,", 1},
+      {std::string("\0,", 2), 1}, {"'', a", 1}, {"\"x\" ,", 1}, {"[1], 2", 1}, {"!(W\n[]!!strrW,W\n", 2}};
+  for (const auto& [text, line] : stuck) {
+    const std::string error = ErrorOf([&] { YamlDocument::FromText(text, "c.yaml"); });
+    EXPECT_EQ(error.rfind("c.yaml:" + std::to_string(line) + ": YAML syntax error at column ", 0), 0u) << error;
+    EXPECT_NE(error.find("the parser does not advance"), std::string::npos) << error;
+  }
+  const YamlDocument doc = YamlDocument::FromText(
+      "a: [1\n  , 2]\nb: 'x\n  , y'\nc: |\n  , z\nd: x, y # , w\ne: {p: 1\n , q: 2}\nf: 'it''s'\n", "ok.yaml");
+  EXPECT_EQ(doc.Root().Required("a").AsDoubles(2), (std::vector<double>{1, 2}));
+  EXPECT_EQ(doc.Root().Required("b").AsString(), "x , y");
+  EXPECT_EQ(doc.Root().Required("c").AsString(), ", z\n");
+  EXPECT_EQ(doc.Root().Required("d").AsString(), "x, y");
+  EXPECT_EQ(doc.Root().Required("f").AsString(), "it's");
 }
 
 }  // namespace
