@@ -49,12 +49,29 @@ struct WorldReference {
   Rigid3d T_world_pattern;
 };
 
+// Where the views came from a session's log: which views one camera took part in (view indices, ascending).
+struct ViewCoverage {
+  std::string camera_id;
+  std::vector<int> seen;       // it detected the whole pattern
+  std::vector<int> not_seen;   // it sent a frame without the pattern (out of its view, partly hidden)
+  std::vector<int> no_frame;   // it sent no frame: its unit was not streaming then (late, restarting, down)
+};
+
+// A camera of the studio left out of the calibration, and why (one line).
+struct LeftOutCamera {
+  std::string camera_id, why;
+};
+
 struct CalibrationData {
   std::vector<CameraToCalibrate> cameras;
   std::vector<Eigen::Vector3d> object_points;  // pattern frame, metres
   std::vector<std::string> view_names;         // one per view, for messages ("frame_12", "left03.jpg")
   std::vector<PatternObservation> observations;
   std::optional<WorldReference> world_reference;
+  // From a session log (host/calib/session_input.h): per camera, the views it saw, did not see, sent no frame for;
+  // and the cameras left out. Reported in the summary; the estimation does not read them.
+  std::vector<ViewCoverage> coverage;
+  std::vector<LeftOutCamera> left_out;
 
   int NumCameras() const { return static_cast<int>(cameras.size()); }
   int NumViews() const { return static_cast<int>(view_names.size()); }

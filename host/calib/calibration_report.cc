@@ -85,6 +85,12 @@ cv::Mat ErrorHistogram(const CalibrationData& data, const CalibrationResult& res
   return img;
 }
 
+std::string IntList(const std::vector<int>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  return s + "]";
+}
+
 }  // namespace
 
 std::vector<std::string> WriteCalibrationReport(const CalibrationData& data, const CalibrationResult& result,
@@ -169,6 +175,18 @@ std::string CalibrationSummaryYaml(const CalibrationData& data, const Calibratio
     if (data.world_reference && data.world_reference->view == v) y << ", world_reference: true";
     y << "}\n";
   }
+  if (!data.coverage.empty()) {
+    // Which camera took part in which view (session input): the views a late or restarted unit missed.
+    y << "coverage:\n";
+    for (const ViewCoverage& c : data.coverage) {
+      y << "  - {camera: " << report::YamlQuote(c.camera_id) << ", seen: " << c.seen.size()
+        << ", not_seen: " << c.not_seen.size() << ", no_frame: " << c.no_frame.size()
+        << ", views_without_a_frame: " << IntList(c.no_frame) << "}\n";
+    }
+  }
+  y << "left_out:" << (data.left_out.empty() ? " []" : "") << "\n";
+  for (const LeftOutCamera& l : data.left_out)
+    y << "  - {camera: " << report::YamlQuote(l.camera_id) << ", why: " << report::YamlQuote(l.why) << "}\n";
   y << "num_rejected: " << s.rejected.size() << "\n";
   y << "rejected:" << (s.rejected.empty() ? " []" : "") << "\n";
   for (std::size_t i = 0; i < s.rejected.size() && static_cast<int>(i) < kMaxListedRejected; ++i) {

@@ -25,6 +25,102 @@ struct Frame {
   v1::PatternDetection pattern;
 };
 
+// "0–9, 12, 15–16": ascending view indices as ranges.
+std::string Ranges(const std::vector<int>& v) {
+  std::string out;
+  for (size_t i = 0; i < v.size();) {
+    size_t j = i;
+    while (j + 1 < v.size() && v[j + 1] == v[j] + 1) ++j;
+    out += (out.empty() ? "" : ", ") + std::to_string(v[i]) + (j > i ? "–" + std::to_string(v[j]) : "");
+    i = j + 1;
+  }
+  return out;
+}
+
+enum ViewState { kNoFrame = 0, kNotSeen = 1, kSeen = 2 };
+
+// Per camera which views it took part in; notes for the cameras that missed some; cameras with no observation
+// that missed views (a unit that joined late, restarted or never connected) are left out, not a failure.
+void ApplyCoverage(const std::vector<std::vector<int>>& state, CalibrationData* data, SessionInputReport* report) {
+  std::vector<int> keep(data->NumCameras(), -1);
+  std::vector<CameraToCalibrate> kept;
+  std::string missing_list;
+  int cameras_missing = 0;
+  for (int c = 0; c < data->NumCameras(); ++c) {
+    ViewCoverage cov;
+    cov.camera_id = data->cameras[c].id;
+    for (int v = 0; v < data->NumViews(); ++v)
+      (state[c][v] == kSeen ? cov.seen : state[c][v] == kNotSeen ? cov.not_seen : cov.no_frame).push_back(v);
+    const int views = data->NumViews();
+    if (!cov.no_frame.empty()) {
+      ++cameras_missing;
+      missing_list += (missing_list.empty() ? "" : ", ") + cov.camera_id + " " + std::to_string(cov.no_frame.size());
+    }
+    if (cov.seen.empty() && !cov.no_frame.empty()) {
+      const std::string why =
+          cov.no_frame.size() == static_cast<size_t>(views)
+              ? "its unit sent no frame in the calibration phase (not connected)"
+              : "it sent no frame for views " + Ranges(cov.no_frame) + " (its unit was not streaming then) and did " +
+                    "not see the pattern in the " + std::to_string(cov.not_seen.size()) + " it sent";
+      data->left_out.push_back({cov.camera_id, why});
+      report->notes.push_back(CameraName(*data, c) + " left out of the calibration: " + why);
+    } else {
+      if (!cov.no_frame.empty())
+        report->notes.push_back(CameraName(*data, c) + ": no frame for " + std::to_string(cov.no_frame.size()) +
+                                " of " + std::to_string(views) + " views (" + Ranges(cov.no_frame) +
+                                "): its unit was not streaming then (joined late or restarted); calibrated from the " +
+                                std::to_string(cov.seen.size()) + " views it saw");
+      keep[c] = static_cast<int>(kept.size());
+      kept.push_back(data->cameras[c]);
+    }
+    data->coverage.push_back(std::move(cov));
+  }
+  if (cameras_missing > 0)
+    report->missing = std::to_string(cameras_missing) + " of " + std::to_string(data->NumCameras()) +
+                      " cameras sent no frame for some of the " + std::to_string(data->NumViews()) +
+                      " views (" + missing_list + "): their units were not streaming then; each is calibrated from " +
+                      "the views it saw" + (data->left_out.empty() ? "" : ", " + std::to_string(data->left_out.size()) +
+                                                                         " left out that saw none");
+  if (data->left_out.empty()) return;
+  if (kept.empty()) throw InputError("no camera saw the pattern in the calibration phase: " + report->missing);
+  std::vector<PatternObservation> observations;
+  for (PatternObservation& o : data->observations) {
+    if (keep[o.camera] < 0) continue;
+    o.camera = keep[o.camera];
+    observations.push_back(std::move(o));
+  }
+  data->observations = std::move(observations);
+  data->cameras = std::move(kept);
+}
+
+// The floor view places the world with the cameras that saw it; when none did, one line says who missed it and why.
+void PlaceWorld(int f, const std::vector<std::vector<int>>& state, const std::vector<std::string>& ids,
+                CalibrationData* data, SessionInputReport* report) {
+  if (f >= data->NumViews()) {
+    throw InputError("floor view " + std::to_string(f) + " does not exist: the session has " +
+                     std::to_string(data->NumViews()) + " calibration views");
+  }
+  std::string saw, no_frame;
+  int not_seen = 0;
+  for (size_t c = 0; c < state.size(); ++c) {
+    if (state[c][f] == kSeen) saw += (saw.empty() ? "" : ", ") + ids[c];
+    if (state[c][f] == kNotSeen) ++not_seen;
+    if (state[c][f] == kNoFrame) no_frame += (no_frame.empty() ? "" : ", ") + ids[c];
+  }
+  if (saw.empty()) {
+    throw InputError("the floor view (view " + std::to_string(f) + ") is seen by no camera: " +
+                     std::to_string(not_seen) + " sent a frame for it without the pattern" +
+                     (no_frame.empty() ? "" : ", and " + no_frame + " sent no frame (their units were not streaming then)") +
+                     ": the world frame cannot be placed (show the floor view again while every unit streams, choose "
+                     "another floor view with --floor-view, or calibrate without one: the world is then the first "
+                     "camera's frame)");
+  }
+  if (!no_frame.empty())
+    report->notes.push_back("the floor view (view " + std::to_string(f) + ") places the world with the cameras that saw "
+                            "it (" + saw + "); " + no_frame + " sent no frame for it");
+  data->world_reference = WorldReference{f, CalibrationPattern::FloorViewPose()};
+}
+
 }  // namespace
 
 bool SessionInputOptions::Check(std::string* why) const {
@@ -125,13 +221,16 @@ CalibrationData ReadSessionObservations(const session::SessionPaths& paths, cons
   int view = -1;
   int64_t last = 0;
   bool principal_in_log = false;
+  std::vector<std::vector<int>> state(data.NumCameras());  // per camera and view: ViewState
   for (const Frame& f : frames) {
     if (view < 0 || f.time_ns - last > gap_ns) {
       ++view;
       data.view_names.push_back("view_" + session::IndexText(view));
+      for (std::vector<int>& s : state) s.push_back(kNoFrame);
     }
     last = f.time_ns;
     ++report->feature_frames;
+    state[f.camera][view] = std::max(state[f.camera][view], f.has_pattern ? int{kSeen} : int{kNotSeen});
     if (!f.has_pattern) continue;
     ++report->detections;
     principal_in_log = principal_in_log || f.camera == principal;
@@ -168,6 +267,7 @@ CalibrationData ReadSessionObservations(const session::SessionPaths& paths, cons
       if (image.empty()) throw InputError(InputLocation{path.string(), 0, ""}, "cannot read the image");
       ++report->images;
       const PatternDetection d = DetectPattern(image, studio.pattern, options.detector);
+      state[principal][v] = d.found ? kSeen : kNotSeen;
       if (!d.found) {
         report->notes.push_back(path.filename().string() + ": " + d.message);
         continue;
@@ -183,21 +283,10 @@ CalibrationData ReadSessionObservations(const session::SessionPaths& paths, cons
     }
   }
 
-  if (options.floor_view) {
-    const int f = *options.floor_view;
-    if (f >= data.NumViews()) {
-      throw InputError("floor view " + std::to_string(f) + " does not exist: the session has " +
-                       std::to_string(data.NumViews()) + " calibration views");
-    }
-    bool seen = false;
-    for (const PatternObservation& o : data.observations) seen = seen || o.view == f;
-    if (!seen) {
-      throw InputError("the floor view (view " + std::to_string(f) +
-                       ") is seen by no camera: the world frame cannot be placed (choose another floor view, or "
-                       "calibrate without one: the world is then the first camera's frame)");
-    }
-    data.world_reference = WorldReference{f, CalibrationPattern::FloorViewPose()};
-  }
+  std::vector<std::string> ids;
+  for (const CameraToCalibrate& c : data.cameras) ids.push_back(c.id);
+  if (options.floor_view) PlaceWorld(*options.floor_view, state, ids, &data, report);
+  ApplyCoverage(state, &data, report);
   return data;
 }
 

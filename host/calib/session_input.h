@@ -44,15 +44,21 @@ struct SessionInputReport {
   int detections = 0;              // of them with a pattern
   int image_detections = 0;        // principal images with a pattern found
   int images = 0;                  // principal images read
-  std::vector<std::string> notes;  // ignored frames and why, missing images, ...
+  std::vector<std::string> notes;  // ignored frames and why, missing images, views a camera missed, ...
+  // One line when some camera sent no frame for some view (its unit joined late or restarted), else empty.
+  std::string missing;
   std::string log_summary;         // SessionLogReader::Summary()
 };
 
 // Builds the calibration input: one camera per witness and principal camera of `studio` (its model and image
 // size; the probe camera is not calibrated here), the pattern's object points, the views and observations above,
-// and the floor view as world reference. InputError (naming the file, unit or view) when the log cannot be read,
-// a unit streams for a camera the studio does not have, there is no calibration view at all, or the floor view is
-// seen by no camera.
+// and the floor view as world reference (placed by the cameras that saw it). Per camera the views it saw, did not
+// see and sent no frame for (data.coverage, with a note for each camera that missed some); a camera that saw no
+// view and missed some (its unit joined late, restarted or never connected) is left out (data.left_out), not an
+// error. Views are numbered in time order over the frames present: a view no unit sent a frame for is not in the
+// log at all and shifts the numbers after it (serve begins the phase when every unit is there, docs/serve.md).
+// InputError (naming the file, unit or view) when the log cannot be read, there is no calibration view at all, or
+// the floor view is seen by no camera (the line says which cameras sent no frame for it).
 CalibrationData ReadSessionObservations(const session::SessionPaths& paths, const Studio& studio,
                                         const SessionInputOptions& options, SessionInputReport* report);
 

@@ -36,6 +36,7 @@ int Run(const CalibrateArgs& args) {
                report.views, report.detections + report.image_detections, report.image_detections,
                report.log_summary.c_str());
   for (const std::string& n : report.notes) std::fprintf(stderr, "lightcap: note: %s\n", n.c_str());
+  if (!report.missing.empty()) std::fprintf(stderr, "lightcap: views missing: %s\n", report.missing.c_str());
   calib::CalibrationOptions options;
   options.joint_intrinsics = !args.per_camera_intrinsics;
   options.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
@@ -53,6 +54,9 @@ int Run(const CalibrateArgs& args) {
                 data.cameras[c].id.c_str(), K[0], K[1], K[2], K[3], t.x(), t.y(), t.z(), s.camera_rms_px[c],
                 s.camera_num_points[c]);
   }
+  for (const calib::LeftOutCamera& l : data.left_out)
+    std::printf("  %-12s not calibrated: %s\n", l.camera_id.c_str(), l.why.c_str());
+  if (!report.missing.empty()) std::printf("views missing: %s\n", report.missing.c_str());
   std::printf("wrote %zu files in %s: %s, %s, %s/\n", files.size(), out.string().c_str(), calib::kCalibrationFile,
               calib::kCalibrationSummaryFile, calib::kCalibrationReportDir);
   if (!result.usable) {

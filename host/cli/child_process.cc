@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -27,17 +28,47 @@ int ExitCodeOf(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 12
 
 }  // namespace
 
-int RunSelf(const std::vector<std::string>& args) {
+int RunSelf(const std::vector<std::string>& args, std::string* last_error) {
   static const std::string name = "lightcap";
   std::vector<char*> argv = Argv(name, args);
   std::fflush(stdout);
   std::fflush(stderr);
+  int pipe_fds[2] = {-1, -1};
+  if (last_error != nullptr && ::pipe(pipe_fds) != 0) throw InputError("cannot start a stage (pipe failed)");
   const pid_t pid = ::fork();
   if (pid < 0) throw InputError("cannot start a stage (fork failed)");
   if (pid == 0) {
+    if (last_error != nullptr) {
+      ::dup2(pipe_fds[1], 2);
+      ::close(pipe_fds[0]);
+      ::close(pipe_fds[1]);
+    }
     ::execv("/proc/self/exe", argv.data());
     std::fprintf(stderr, "lightcap: cannot run /proc/self/exe\n");
     ::_exit(127);
+  }
+  if (last_error != nullptr) {
+    // The child's stderr, passed through line by line; its last "lightcap: ..." line kept.
+    ::close(pipe_fds[1]);
+    last_error->clear();
+    std::string line;
+    char buffer[4096];
+    for (;;) {
+      const ssize_t n = ::read(pipe_fds[0], buffer, sizeof buffer);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      [[maybe_unused]] const ssize_t w = ::write(2, buffer, static_cast<size_t>(n));
+      for (ssize_t i = 0; i < n; ++i) {
+        if (buffer[i] != '\n') {
+          line += buffer[i];
+          continue;
+        }
+        if (line.rfind("lightcap: ", 0) == 0) *last_error = line.substr(10);
+        line.clear();
+      }
+    }
+    if (line.rfind("lightcap: ", 0) == 0) *last_error = line.substr(10);
+    ::close(pipe_fds[0]);
   }
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0) {

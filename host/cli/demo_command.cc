@@ -10,6 +10,7 @@
 // 5. The units end with the scenario; the host stops; the offline pipeline runs on the recorded session.
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -48,6 +49,7 @@ struct Action {
   int64_t t_ns;
   nlohmann::json request;
   std::string label;
+  bool at_once = false;  // sent as soon as the units start (the first phase's begin), not at t_ns
 };
 
 std::vector<Action> Schedule(const sim::GeneratedStudio& g, const sim::Scenario& s) {
@@ -56,8 +58,12 @@ std::vector<Action> Schedule(const sim::GeneratedStudio& g, const sim::Scenario&
   // the simulator leaves between phases, where no unit produces a frame.
   const int64_t before = 4 * kNsPerS / 10, after = 3 * kNsPerS / 10;
   std::vector<Action> a;
+  // The first phase (calibration) is asked for as soon as the units start, like a crew that switches the phase on
+  // and waits for every unit on the status line before it shows the pattern: the host begins it once every unit is
+  // connected, at the latest at its scenario time (the demo sets the wait). Later phases begin at their time.
   const auto phase = [&](int64_t begin_ns, int64_t end_ns, const char* name) {
-    a.push_back({begin_ns - before, {{"op", "phase"}, {"phase", name}, {"action", "begin"}}, std::string(name) + " begins"});
+    a.push_back({begin_ns - before, {{"op", "phase"}, {"phase", name}, {"action", "begin"}, {"wait_s", 0}},
+                 std::string(name) + " begins", a.empty()});
     a.push_back({end_ns + after, {{"op", "phase"}, {"phase", name}, {"action", "end"}}, std::string(name) + " ends"});
   };
   phase(t.calibration_begin_ns, t.calibration_end_ns, "calibration");
@@ -76,7 +82,9 @@ std::vector<Action> Schedule(const sim::GeneratedStudio& g, const sim::Scenario&
                     {"purpose", "hand_eye"}},
                    "hand-eye station " + std::to_string(p.index)});
   }
-  std::stable_sort(a.begin(), a.end(), [](const Action& x, const Action& y) { return x.t_ns < y.t_ns; });
+  std::stable_sort(a.begin(), a.end(), [](const Action& x, const Action& y) {
+    return x.at_once != y.at_once ? x.at_once : x.t_ns < y.t_ns;
+  });
   return a;
 }
 
@@ -121,6 +129,7 @@ int Demo(const DemoArgs& a) {
     WriteTextFileAtomically(scenario_file, std::string(sim::DefaultScenarioText()));
   }
   scenario_file = std::filesystem::absolute(scenario_file);
+  const auto t_sim = std::chrono::steady_clock::now();
   const sim::Scenario scenario = sim::LoadScenario(scenario_file);
   const sim::GeneratedStudio generated = sim::GenerateStudio(scenario);
 
@@ -129,6 +138,9 @@ int Demo(const DemoArgs& a) {
   options.replace_existing = true;
   options.write_log = false;
   const sim::SimulationSummary summary = sim::WriteSession(scenario, options, session);
+  // Every unit's source simulates the whole scenario once at its start (edge/source/synthetic_features_source.cc),
+  // about what this took: on C cores N units are up after ≈ N·that/C.
+  const double simulation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_sim).count();
   std::printf("   simulated studio: %d witness cameras, %d views, %d probes, %d lamps (the log is recorded live)\n",
               summary.witness_cameras, summary.views, summary.captures, summary.lamps);
 
@@ -154,7 +166,15 @@ int Demo(const DemoArgs& a) {
   const nlohmann::json serve_info = WaitForServe(session, serve_pid);
   const std::string control = serve_info["control_endpoint"], data = serve_info["data_endpoint"];
 
-  const int64_t origin = wire::RealtimeNowNs() + static_cast<int64_t>(a.start_delay_s * 1e9);
+  // The scenario starts once the units can be up: --start-delay, or longer where they need it (×1.5 and 1 s for
+  // process start and the CURVE handshake on a loaded machine).
+  const double cores = std::max(1u, std::thread::hardware_concurrency());
+  const double bring_up_s = 1.5 * simulation_s * static_cast<double>(units.size()) / cores + 1.0;
+  const double start_delay_s = std::max(a.start_delay_s, bring_up_s);
+  if (start_delay_s > a.start_delay_s)
+    std::printf("   the scenario starts in %.1f s: %zu units each simulate it (%.2f s here) on %.0f cores\n", start_delay_s,
+                units.size(), simulation_s, cores);
+  const int64_t origin = wire::RealtimeNowNs() + static_cast<int64_t>(start_delay_s * 1e9);
   const double duration_s = static_cast<double>(generated.timeline.end_ns - generated.timeline.start_ns) * 1e-9;
   std::printf("== %zu edge units: lightcap-edge, source synthetic (features), %.0f s of scenario at %gx → %.0f s\n",
               units.size(), duration_s, a.speed, duration_s / a.speed);
@@ -172,8 +192,15 @@ int Demo(const DemoArgs& a) {
   };
   int failures = 0;
   int64_t next_progress = 0;
-  for (const Action& action : Schedule(generated, scenario)) {
-    for (int64_t now = wire::RealtimeNowNs(); now < wall_of(action.t_ns); now = wire::RealtimeNowNs()) {
+  for (const Action& scheduled : Schedule(generated, scenario)) {
+    Action action = scheduled;
+    int timeout_ms = 10000;
+    if (action.at_once) {  // the host begins it when every unit is connected, at the latest at its time
+      const double wait_s = std::max(0.0, static_cast<double>(wall_of(action.t_ns) - wire::RealtimeNowNs()) * 1e-9);
+      action.request["wait_s"] = wait_s;
+      timeout_ms += static_cast<int>(wait_s * 1000);
+    }
+    for (int64_t now = wire::RealtimeNowNs(); !action.at_once && now < wall_of(action.t_ns); now = wire::RealtimeNowNs()) {
       if (now >= next_progress) {
         const nlohmann::json s = serve::ControlRequest(control, {{"op", "status"}})["status"];
         std::printf("   %s\n", serve::StatusLine(s).c_str());
@@ -182,12 +209,20 @@ int Demo(const DemoArgs& a) {
       }
       std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(wall_of(action.t_ns) - now, 50'000'000)));
     }
-    const nlohmann::json reply = serve::ControlRequest(control, action.request);
+    const nlohmann::json reply = serve::ControlRequest(control, action.request, timeout_ms);
     if (!reply.value("ok", false)) {
       ++failures;
       std::fprintf(stderr, "demo: %s: %s\n", action.label.c_str(), reply.value("error", std::string("?")).c_str());
     } else if (action.request["op"] == "phase") {
-      std::printf("   phase %s\n", action.label.c_str());
+      std::string detail;
+      if (reply.contains("units_missing")) {
+        const nlohmann::json& missing = reply["units_missing"];
+        detail = missing.empty() ? " (all " + std::to_string(units.size()) + " units connected)"
+                                 : " without " + std::to_string(missing.size()) + " units (not connected:";
+        for (size_t i = 0; i < missing.size(); ++i) detail += (i ? ", " : " ") + missing[i].get<std::string>();
+        if (!missing.empty()) detail += "; they join late)";
+      }
+      std::printf("   phase %s%s\n", action.label.c_str(), detail.c_str());
       std::fflush(stdout);
     }
   }
@@ -217,11 +252,23 @@ int Demo(const DemoArgs& a) {
                      "; logs in " + logs.string() + ")");
   const double live_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::printf("== offline pipeline on the recorded session (live part took %.0f s)\n", live_s);
-  const int code = RunOfflinePipeline(session.string(), true);
+  PipelineOutcome outcome;
+  const int code = RunOfflinePipeline(session.string(), true, &outcome);
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  std::printf("== demo done in %.0f s. Outputs: %s/out/ (lights.json, lights.gltf, lights.usda, ies/, report.html, "
-              "calibration.yaml, hand_eye.yaml, probe_poses.yaml); the recording %s/log/; process logs %s/\n",
-              total_s, session.c_str(), session.c_str(), logs.c_str());
+  std::fflush(stdout);
+  if (!outcome.failed_stage.empty()) {  // the last line names the stage and its error; no outputs are claimed
+    std::fprintf(stderr, "lightcap demo: %s; the recording is in %s/log/, process logs in %s/\n",
+                 FailedStageLine(outcome).c_str(), session.c_str(), logs.c_str());
+    return 2;
+  }
+  // Only what was written.
+  std::string outputs;
+  for (const char* f : {"lights.json", "lights.gltf", "lights.usda", "ies/", "report.html", "calibration.yaml",
+                        "hand_eye.yaml", "probe_poses.yaml"})
+    if (std::filesystem::exists(session / "out" / f)) outputs += (outputs.empty() ? "" : ", ") + std::string(f);
+  std::printf("== demo done in %.0f s%s. Outputs: %s/out/ (%s); the recording %s/log/; process logs %s/\n", total_s,
+              code == 1 ? " (some lamps missed or not ok: see the table above)" : "", session.c_str(),
+              outputs.empty() ? "none" : outputs.c_str(), session.c_str(), logs.c_str());
   return code;
 }
 

@@ -57,7 +57,13 @@ int Replay(const ReplayArgs& a) {
   std::printf("phases:%s; probe captures %d, hand-eye stations %d; %" PRIu64 " sequences never received\n",
               phase_text.empty() ? " none" : phase_text.c_str(), captures, hand_eye, missing);
   if (a.summary_only) return 0;
-  return RunOfflinePipeline(a.session, true);
+  PipelineOutcome outcome;
+  const int code = RunOfflinePipeline(a.session, true, &outcome);
+  if (!outcome.failed_stage.empty()) {
+    std::fflush(stdout);
+    std::fprintf(stderr, "lightcap replay: %s\n", FailedStageLine(outcome).c_str());
+  }
+  return code;
 }
 
 }  // namespace

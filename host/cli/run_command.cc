@@ -19,11 +19,24 @@ struct RunArgs {
   std::string session;
 };
 
-int Run(const RunArgs& args) { return RunOfflinePipeline(args.session, false); }
+int Run(const RunArgs& args) {
+  PipelineOutcome outcome;
+  const int code = RunOfflinePipeline(args.session, false, &outcome);
+  if (!outcome.failed_stage.empty()) {
+    std::fflush(stdout);
+    std::fprintf(stderr, "lightcap run: %s\n", FailedStageLine(outcome).c_str());
+  }
+  return code;
+}
 
 }  // namespace
 
-int RunOfflinePipeline(const std::string& session, bool compare) {
+std::string FailedStageLine(const PipelineOutcome& o) {
+  return "stage " + o.failed_stage + " failed (exit " + std::to_string(o.stage_exit_code) + "): " +
+         (o.error.empty() ? "it printed no error line (see its output above)" : o.error);
+}
+
+int RunOfflinePipeline(const std::string& session, bool compare, PipelineOutcome* outcome) {
   const RunArgs args{session};
   const session::SessionPaths paths(args.session);
   if (!std::filesystem::exists(paths.SessionYaml()))
@@ -45,12 +58,14 @@ int RunOfflinePipeline(const std::string& session, bool compare) {
   int worst = 0;
   for (const std::vector<std::string>& stage : stages) {
     std::printf("== lightcap %s\n", stage[0].c_str());
-    const int code = RunSelf(stage);
+    std::string error;
+    const int code = RunSelf(stage, &error);
     // estimate, compare and export exit 1 when some light is not ok: the others are still good, the run goes on.
     const bool partial = code == 1 && (stage[0] == "estimate" || stage[0] == "export" || stage[0] == "compare");
     if (code != 0 && !partial) {
-      std::fprintf(stderr, "lightcap run: stopped: lightcap %s exited with %d\n", stage[0].c_str(), code);
-      return code == 1 ? 1 : 2;
+      // Any other failure stops the run (docs/cli.md: 2, a failed stage); its outputs do not exist.
+      if (outcome != nullptr) *outcome = PipelineOutcome{stage[0], code, error};
+      return 2;
     }
     worst = std::max(worst, code);
   }

@@ -1,6 +1,7 @@
 // lightcap serve (the live host) and lightcap ctl (its control client) — docs/serve.md, docs/cli.md.
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <string>
@@ -50,6 +51,7 @@ struct CtlArgs {
   std::vector<double> exposures;
   uint32_t every = 1;
   int timeout_ms = 10000;
+  double wait_s = -1;  // phase begin: how long the host waits for the expected units (-1: its --phase-wait)
 };
 
 int Ctl(const CtlArgs& a) {
@@ -60,6 +62,7 @@ int Ctl(const CtlArgs& a) {
   } else if (a.verb == "phase") {
     if (a.args.size() != 2) throw InputError("ctl phase: expected NAME begin|end (e.g. lightcap ctl S phase calibration begin)");
     q = {{"op", "phase"}, {"phase", a.args[0]}, {"action", a.args[1]}};
+    if (a.wait_s >= 0) q["wait_s"] = a.wait_s;
   } else if (a.verb == "capture") {
     if (a.index < 0) throw InputError("ctl capture: --index N (the probe capture's index) is required");
     q = {{"op", "capture"}, {"probe_index", a.index}, {"purpose", a.purpose}, {"image_files", a.files},
@@ -71,7 +74,10 @@ int Ctl(const CtlArgs& a) {
   } else {
     throw InputError("ctl: unknown verb '" + a.verb + "' (status, phase, capture, mode, stop)");
   }
-  const nlohmann::json reply = serve::ControlRequest(endpoint, q, a.timeout_ms);
+  // A phase begin waits for the expected units (the host's --phase-wait, 10 s, or --wait): wait for its reply longer.
+  const int timeout_ms = a.verb == "phase" ? a.timeout_ms + static_cast<int>(std::max(a.wait_s, 10.0) * 1000) + 5000
+                                           : a.timeout_ms;
+  const nlohmann::json reply = serve::ControlRequest(endpoint, q, timeout_ms);
   if (!reply.value("ok", false)) {
     std::fprintf(stderr, "lightcap ctl: %s\n", reply.value("error", std::string("refused")).c_str());
     return 1;
@@ -102,6 +108,9 @@ void RegisterServeCommand(CLI::App& app, CommandAction* action) {
   cmd->add_option("--fsync-records", args->fsync_records, "fsync after this many records (default 256, 0 = never)");
   cmd->add_option("--fsync-ms", args->fsync_ms, "... or this many ms (default 200, 0 = never)");
   cmd->add_option("--phase", args->phase, "begin this phase at start: calibration, probing, hand_eye");
+  cmd->add_option("--phase-wait", args->options.phase_wait_s,
+                  "seconds a phase begin waits for every expected unit to be connected (default 10, 0 = at once)")
+      ->check(CLI::Range(0.0, 3600.0));
   cmd->callback([args, action] { *action = [args] { return Serve(*args); }; });
 
   auto c = std::make_shared<CtlArgs>();
@@ -117,6 +126,8 @@ void RegisterServeCommand(CLI::App& app, CommandAction* action) {
   ctl->add_option("--exposure", c->exposures, "capture: its exposure time in s (one per --file)");
   ctl->add_option("--unit", c->unit, "mode: only this unit (default all)");
   ctl->add_option("--every", c->every, "mode: pattern on every Nth frame (default 1)");
+  ctl->add_option("--wait", c->wait_s, "phase begin: seconds to wait for the expected units (default: the host's)")
+      ->check(CLI::Range(0.0, 3600.0));
   ctl->add_option("--timeout-ms", c->timeout_ms, "how long to wait for the reply (default 10000)");
   ctl->callback([c, action] { *action = [c] { return Ctl(*c); }; });
 }

@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -35,6 +36,7 @@ constexpr int64_t kCaptureHalfWindowNs = kNsPerS / 2;   // witness frames within
 constexpr int64_t kCaptureEvaluateAfterNs = 3 * kNsPerS / 2;
 constexpr int64_t kRecentFramesNs = 20 * kNsPerS;       // kept for capture evaluation (host clock)
 constexpr double kAllowedOffsetSpreadMs = 50.0;         // 10 % of the ±0.5 s window
+constexpr int64_t kConnectedNs = 3 * kNsPerS;           // a unit is connected when it spoke in the last 3 s
 
 struct PhaseMode {
   v1::Mode mode;
@@ -49,6 +51,12 @@ PhaseMode ModeOfPhase(v1::Phase p) {
   }
 }
 
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  return list;
+}
+
 class Server {
  public:
   Server(const ServeOptions& o, const std::atomic<bool>& stop) : o_(o), stop_(stop), paths_(o.session_dir) {}
@@ -61,6 +69,17 @@ class Server {
   void ReceiveBatch(int64_t now);
   void ReceiveControl(int64_t now);
   json HandleControl(const json& request, int64_t now, bool* deferred);
+  json HandlePhase(const json& request, int64_t now, bool* deferred);
+  json HandleMode(const json& request);
+  // Expected units (the studio's) that are not connected now: never said hello, or silent for 3 s.
+  std::vector<std::string> MissingUnits(int64_t now) const;
+  // Logs the begin record, commands every connected unit, names the expected units that are not there.
+  json BeginPhase(v1::Phase phase, int64_t now, int64_t requested_ns);
+  // A pending begin: begins once every expected unit is connected, or at its deadline (or `force`).
+  void FinishPhaseBegin(int64_t now, bool force);
+  // The mode a unit is told at its hello: a ctl mode for it, else one for all units, else the phase's.
+  PhaseMode ModeForUnit(const std::string& unit_id) const;
+  void OnHello(const UnitStatus& unit, int64_t now);
   // False when the unit is not connected (or its queue is full).
   bool SendCommand(const UnitStatus& unit, v1::Command command);
   void SetModeAll(v1::Phase phase, uint64_t command_id, std::set<std::string>* units);
@@ -91,6 +110,18 @@ class Server {
     int64_t deadline_ns;
   };
   std::optional<PendingEnd> pending_end_;
+  struct PendingBegin {
+    v1::Phase phase;
+    int64_t requested_ns, deadline_ns;
+    bool reply;  // a control request waits for it (false: --phase at start)
+  };
+  std::optional<PendingBegin> pending_begin_;
+  std::vector<std::string> expected_units_;     // the studio's cameras with a unit_id, sorted
+  std::set<std::string> missing_at_begin_;      // expected units not connected when the running phase began
+  int64_t phase_began_ns_ = 0;
+  std::vector<LateJoin> late_joins_;
+  std::optional<PhaseMode> mode_all_;            // `ctl mode` for every unit, until the next phase change
+  std::map<std::string, PhaseMode> mode_of_unit_;  // `ctl mode --unit U`, until the next phase change
   bool stop_requested_ = false;
   std::vector<CaptureMark> captures_;
   std::map<std::string, std::deque<std::pair<int64_t, int64_t>>> rig_frames_;  // unit → (host ns, capture ns)
@@ -117,6 +148,11 @@ void Server::PrepareSession() {
     studio_ = session::ReadSessionStudio(paths_);
   }
   std::filesystem::create_directories(paths_.LogDir());
+  for (const StudioCamera& c : studio_.cameras)
+    if (!c.unit_id.empty() && c.role != CameraRole::kProbe) expected_units_.push_back(c.unit_id);
+  std::sort(expected_units_.begin(), expected_units_.end());
+  expected_units_.erase(std::unique(expected_units_.begin(), expected_units_.end()), expected_units_.end());
+  counters_.units_expected = expected_units_;
   if (!o_.insecure) {
     for (const StudioCamera& c : studio_.cameras) {
       if (!c.unit_id.empty() && c.curve_public_key.empty())
@@ -275,23 +311,89 @@ void Server::ReceiveBatch(int64_t now) {
     if (r.outcome != IngestOutcome::kRecorded) continue;
     const v1::Envelope& e = *r.envelope;
     if (e.has_hello()) {
-      // A (re)connected unit: tell it the current phase's mode.
-      if (const UnitStatus* u = ingest_->FindUnit(e.header().unit_id())) {
-        const PhaseMode m = ModeOfPhase(pending_end_ ? v1::PHASE_UNSPECIFIED : phase_);
-        v1::Command c;
-        c.set_command_id(next_command_id_++);
-        c.mutable_set_mode()->set_mode(m.mode);
-        c.mutable_set_mode()->set_pattern_every_nth_frame(m.pattern_every_nth);
-        SendCommand(*u, c);
-        if (!u->known_to_studio)
-          std::fprintf(stderr, "serve: warning: unit '%s' (camera '%s') is not in the studio description; its "
-                       "messages are recorded, calibration will ignore them\n", u->unit_id.c_str(),
-                       u->camera_id.c_str());
-      }
+      if (const UnitStatus* u = ingest_->FindUnit(e.header().unit_id())) OnHello(*u, now);
     } else if (e.has_features() && e.features().markers_size() > 0) {
       rig_frames_[e.header().unit_id()].emplace_back(now, e.header().capture_timestamp_ns());
     }
   }
+}
+
+PhaseMode Server::ModeForUnit(const std::string& unit_id) const {
+  if (pending_end_) return ModeOfPhase(v1::PHASE_UNSPECIFIED);  // the phase is ending: idle
+  if (const auto it = mode_of_unit_.find(unit_id); it != mode_of_unit_.end()) return it->second;
+  if (mode_all_) return *mode_all_;
+  return ModeOfPhase(phase_);
+}
+
+void Server::OnHello(const UnitStatus& u, int64_t now) {
+  // A (re)connected unit: tell it the mode it would have now had it been there all along.
+  const PhaseMode m = ModeForUnit(u.unit_id);
+  v1::Command c;
+  c.set_command_id(next_command_id_++);
+  c.mutable_set_mode()->set_mode(m.mode);
+  c.mutable_set_mode()->set_pattern_every_nth_frame(m.pattern_every_nth);
+  SendCommand(u, c);
+  if (!u.known_to_studio)
+    std::fprintf(stderr, "serve: warning: unit '%s' (camera '%s') is not in the studio description; its "
+                 "messages are recorded, calibration will ignore them\n", u.unit_id.c_str(), u.camera_id.c_str());
+  // An expected unit that was missing when the running phase began: it joins late and has missed what the phase
+  // showed until now (the log and status say so; calibrate lists the views it missed).
+  if (phase_ != v1::PHASE_UNSPECIFIED && !pending_end_ && missing_at_begin_.erase(u.unit_id) > 0) {
+    LateJoin j{u.unit_id, PhaseName(phase_), static_cast<double>(now - phase_began_ns_) * 1e-9};
+    std::fprintf(stderr, "serve: unit '%s' joined phase %s %.1f s after it began: it missed what the phase showed "
+                 "before; told %s\n", j.unit_id.c_str(), j.phase.c_str(), j.after_s,
+                 m.mode == v1::MODE_TRACKING ? "tracking" : m.mode == v1::MODE_CALIBRATION ? "calibration" : "idle");
+    late_joins_.push_back(std::move(j));
+    counters_.late_joins = late_joins_;
+  }
+}
+
+std::vector<std::string> Server::MissingUnits(int64_t now) const {
+  std::vector<std::string> missing;
+  for (const std::string& unit : expected_units_) {
+    const auto it = ingest_->units().find(unit);
+    const bool connected = it != ingest_->units().end() && !it->second.routing_id.empty() &&
+                           it->second.hellos > 0 && now - it->second.last_seen_ns < kConnectedNs;
+    if (!connected) missing.push_back(unit);
+  }
+  return missing;
+}
+
+json Server::BeginPhase(v1::Phase phase, int64_t now, int64_t requested_ns) {
+  v1::SessionRecord record;
+  record.mutable_phase()->set_phase(phase);
+  record.mutable_phase()->set_begin(true);
+  ingest_->RecordHostEvent(record, now);
+  phase_ = phase;
+  phase_began_ns_ = now;
+  counters_.phase = PhaseName(phase);
+  mode_all_.reset();  // the phase sets every unit's mode
+  mode_of_unit_.clear();
+  std::set<std::string> units;
+  SetModeAll(phase, next_command_id_++, &units);
+  const std::vector<std::string> missing = MissingUnits(now);
+  missing_at_begin_ = std::set<std::string>(missing.begin(), missing.end());
+  const double waited_s = static_cast<double>(now - requested_ns) * 1e-9;
+  if (missing.empty()) {
+    std::fprintf(stderr, "serve: phase %s begins: all %zu expected units connected (waited %.1f s)\n",
+                 PhaseName(phase), expected_units_.size(), waited_s);
+  } else {
+    std::fprintf(stderr, "serve: phase %s begins with %zu of %zu expected units after waiting %.1f s; not connected: "
+                 "%s (each gets the phase's mode when it connects, and misses what the phase shows before)\n",
+                 PhaseName(phase), expected_units_.size() - missing.size(), expected_units_.size(), waited_s,
+                 JoinNames(missing).c_str());
+  }
+  return json{{"ok", true}, {"phase", PhaseName(phase)}, {"action", "begin"}, {"units", units.size()},
+              {"units_missing", missing}, {"waited_s", waited_s}};
+}
+
+void Server::FinishPhaseBegin(int64_t now, bool force) {
+  if (!pending_begin_) return;
+  if (!force && now < pending_begin_->deadline_ns && !MissingUnits(now).empty()) return;
+  const PendingBegin begin = *pending_begin_;
+  pending_begin_.reset();
+  const json reply = BeginPhase(begin.phase, now, begin.requested_ns);
+  if (begin.reply) Reply(reply);
 }
 
 void Server::FinishPhaseEnd(int64_t now, bool force) {
@@ -370,6 +472,7 @@ json Server::HandleControl(const json& q, int64_t now, bool* deferred) {
   const std::string op = q.value("op", "");
   if (op == "status") {
     counters_.now_ns = now;
+    counters_.units_missing = MissingUnits(now);
     ingest_->UpdateRates(now);
     return json{{"ok", true}, {"status", StatusJson(*ingest_, counters_, captures_)}};
   }
@@ -377,35 +480,7 @@ json Server::HandleControl(const json& q, int64_t now, bool* deferred) {
     stop_requested_ = true;
     return json{{"ok", true}};
   }
-  if (op == "phase") {
-    const auto phase = PhaseFromName(q.value("phase", ""));
-    const std::string action = q.value("action", "");
-    if (!phase) return json{{"ok", false}, {"error", "phase: expected calibration, probing or hand_eye"}};
-    if (action == "begin") {
-      if (phase_ != v1::PHASE_UNSPECIFIED)
-        return json{{"ok", false}, {"error", std::string("phase ") + PhaseName(phase_) + " is running: end it first"}};
-      v1::SessionRecord record;
-      record.mutable_phase()->set_phase(*phase);
-      record.mutable_phase()->set_begin(true);
-      ingest_->RecordHostEvent(record, now);
-      phase_ = *phase;
-      counters_.phase = PhaseName(*phase);
-      std::set<std::string> units;
-      SetModeAll(*phase, next_command_id_++, &units);
-      return json{{"ok", true}, {"phase", PhaseName(*phase)}, {"action", "begin"}, {"units", units.size()}};
-    }
-    if (action == "end") {
-      if (phase_ != *phase) return json{{"ok", false}, {"error", std::string("phase ") + PhaseName(*phase) + " is not running"}};
-      // Idle every unit, then log the end once each has delivered everything it produced before the switch
-      // (its ack's sequence is settled), so that no frame of the phase lands after the end record.
-      PendingEnd end{*phase, next_command_id_++, {}, now + static_cast<int64_t>(o_.phase_sync_timeout_s * 1e9)};
-      SetModeAll(v1::PHASE_UNSPECIFIED, end.command_id, &end.units);
-      pending_end_ = std::move(end);
-      *deferred = true;
-      return {};
-    }
-    return json{{"ok", false}, {"error", "action: expected begin or end"}};
-  }
+  if (op == "phase") return HandlePhase(q, now, deferred);
   if (op == "capture") {
     if (!q.contains("probe_index") || !q["probe_index"].is_number_unsigned())
       return json{{"ok", false}, {"error", "capture: probe_index (a non-negative integer) is required"}};
@@ -434,28 +509,89 @@ json Server::HandleControl(const json& q, int64_t now, bool* deferred) {
     captures_.push_back(std::move(m));
     return json{{"ok", true}, {"probe_index", c->probe_index()}};
   }
-  if (op == "mode") {
-    const std::string mode = q.value("mode", ""), unit = q.value("unit", "");
-    v1::Command c;
-    c.set_command_id(next_command_id_++);
-    const v1::Mode m = mode == "idle" ? v1::MODE_IDLE : mode == "calibration" ? v1::MODE_CALIBRATION
-                       : mode == "tracking" ? v1::MODE_TRACKING : v1::MODE_UNSPECIFIED;
-    if (m == v1::MODE_UNSPECIFIED) return json{{"ok", false}, {"error", "mode: expected idle, calibration or tracking"}};
-    c.mutable_set_mode()->set_mode(m);
-    c.mutable_set_mode()->set_pattern_every_nth_frame(q.value("pattern_every_nth_frame", 1u));
-    int sent = 0;
-    for (const auto& [id, u] : ingest_->units()) {
-      if (!unit.empty() && id != unit) continue;
-      SendCommand(u, c);
-      ++sent;
-    }
-    return json{{"ok", true}, {"units", sent}, {"command_id", c.command_id()}};
-  }
+  if (op == "mode") return HandleMode(q);
   return json{{"ok", false}, {"error", "op: expected status, phase, capture, mode or stop, got '" + op + "'"}};
 }
 
+json Server::HandlePhase(const json& q, int64_t now, bool* deferred) {
+  const auto phase = PhaseFromName(q.value("phase", ""));
+  const std::string action = q.value("action", "");
+  if (!phase) return json{{"ok", false}, {"error", "phase: expected calibration, probing or hand_eye"}};
+  if (action == "begin") {
+    if (phase_ != v1::PHASE_UNSPECIFIED)
+      return json{{"ok", false}, {"error", std::string("phase ") + PhaseName(phase_) + " is running: end it first"}};
+    if (pending_begin_)
+      return json{{"ok", false}, {"error", std::string("phase ") + PhaseName(pending_begin_->phase) +
+                                               " is waiting for its units: end it first"}};
+    const json wait = q.value("wait_s", json(o_.phase_wait_s));
+    if (!wait.is_number() || !std::isfinite(wait.get<double>()) || wait.get<double>() < 0)
+      return json{{"ok", false}, {"error", "phase: wait_s must be a number of seconds ≥ 0"}};
+    const std::vector<std::string> missing = MissingUnits(now);
+    if (wait.get<double>() == 0 || missing.empty()) return BeginPhase(*phase, now, now);
+    // Wait for the expected units (the reply is deferred; the units stay idle meanwhile).
+    pending_begin_ = PendingBegin{*phase, now, now + static_cast<int64_t>(wait.get<double>() * 1e9), true};
+    std::fprintf(stderr, "serve: phase %s: waiting up to %.1f s for %zu of %zu expected units: %s\n", PhaseName(*phase),
+                 wait.get<double>(), missing.size(), expected_units_.size(), JoinNames(missing).c_str());
+    *deferred = true;
+    return {};
+  }
+  if (action == "end") {
+    if (pending_begin_ && pending_begin_->phase == *phase) {  // --phase at start, still waiting: it never began
+      pending_begin_.reset();
+      return json{{"ok", true}, {"phase", PhaseName(*phase)}, {"action", "end"}, {"units_synced", 0},
+                  {"units_late", json::array()}, {"began", false}};
+    }
+    if (phase_ != *phase) return json{{"ok", false}, {"error", std::string("phase ") + PhaseName(*phase) + " is not running"}};
+    // Idle every unit, then log the end once each has delivered everything it produced before the switch
+    // (its ack's sequence is settled), so that no frame of the phase lands after the end record.
+    PendingEnd end{*phase, next_command_id_++, {}, now + static_cast<int64_t>(o_.phase_sync_timeout_s * 1e9)};
+    SetModeAll(v1::PHASE_UNSPECIFIED, end.command_id, &end.units);
+    mode_all_.reset();
+    mode_of_unit_.clear();
+    pending_end_ = std::move(end);
+    *deferred = true;
+    return {};
+  }
+  return json{{"ok", false}, {"error", "action: expected begin or end"}};
+}
+
+json Server::HandleMode(const json& q) {
+  const std::string mode = q.value("mode", ""), unit = q.value("unit", "");
+  const v1::Mode m = mode == "idle" ? v1::MODE_IDLE : mode == "calibration" ? v1::MODE_CALIBRATION
+                     : mode == "tracking" ? v1::MODE_TRACKING : v1::MODE_UNSPECIFIED;
+  if (m == v1::MODE_UNSPECIFIED) return json{{"ok", false}, {"error", "mode: expected idle, calibration or tracking"}};
+  const bool known = unit.empty() || ingest_->units().count(unit) > 0 ||
+                     std::binary_search(expected_units_.begin(), expected_units_.end(), unit);
+  if (!known)
+    return json{{"ok", false}, {"error", "mode: unit '" + unit + "' is neither connected nor in the studio description"}};
+  const PhaseMode pm{m, std::max(1u, q.value("pattern_every_nth_frame", 1u))};
+  // It sticks: a unit that connects later (or reconnects) is told it at its hello, until the next phase change.
+  if (unit.empty()) {
+    mode_all_ = pm;
+    mode_of_unit_.clear();
+  } else {
+    mode_of_unit_[unit] = pm;
+  }
+  v1::Command c;
+  c.set_command_id(next_command_id_++);
+  c.mutable_set_mode()->set_mode(pm.mode);
+  c.mutable_set_mode()->set_pattern_every_nth_frame(pm.pattern_every_nth);
+  int sent = 0;
+  for (const auto& [id, u] : ingest_->units()) {
+    if (!unit.empty() && id != unit) continue;
+    sent += SendCommand(u, c) ? 1 : 0;
+  }
+  std::vector<std::string> later;  // expected units that get it when they connect
+  for (const std::string& e : expected_units_) {
+    if (!unit.empty() && e != unit) continue;
+    const auto it = ingest_->units().find(e);
+    if (it == ingest_->units().end() || it->second.routing_id.empty()) later.push_back(e);
+  }
+  return json{{"ok", true}, {"units", sent}, {"command_id", c.command_id()}, {"at_hello", later}};
+}
+
 void Server::ReceiveControl(int64_t now) {
-  if (pending_end_) return;  // REP: the deferred reply comes first
+  if (pending_end_ || (pending_begin_ && pending_begin_->reply)) return;  // REP: the deferred reply comes first
   zmq_msg_t msg;
   zmq_msg_init(&msg);
   if (zmq_msg_recv(&msg, control_, ZMQ_DONTWAIT) < 0) {
@@ -476,6 +612,7 @@ void Server::ReceiveControl(int64_t now) {
 
 void Server::WriteStatus(int64_t now, bool line) {
   counters_.now_ns = now;
+  counters_.units_missing = MissingUnits(now);
   counters_.zap_refused = zap_ ? zap_->refused() : 0;
   const double dt = static_cast<double>(now - last_status_ns_) * 1e-9;
   if (dt > 0) counters_.messages_per_s = static_cast<double>(ingest_->recorded() - recorded_at_last_status_) / dt;
@@ -496,20 +633,23 @@ int Server::Run() {
                counters_.data_endpoint.c_str(), counters_.control_endpoint.c_str(),
                o_.insecure ? " (INSECURE: no CURVE, no authentication)" : "");
   if (o_.initial_phase && phase_ == v1::PHASE_UNSPECIFIED) {
-    bool deferred = false;
-    HandleControl(json{{"op", "phase"}, {"phase", PhaseName(*o_.initial_phase)}, {"action", "begin"}},
-                  wire::RealtimeNowNs(), &deferred);
+    // Like a request, but nobody waits for the reply: it begins once the expected units are there (or later).
+    const int64_t now = wire::RealtimeNowNs();
+    pending_begin_ = PendingBegin{*o_.initial_phase, now, now + static_cast<int64_t>(o_.phase_wait_s * 1e9), false};
+    FinishPhaseBegin(now, expected_units_.empty() || o_.phase_wait_s == 0);
   }
   auto next_receipts = std::chrono::steady_clock::now();
   auto next_status = next_receipts + std::chrono::seconds(1);
   auto next_line = next_receipts + std::chrono::milliseconds(static_cast<int>(o_.status_interval_s * 1000));
   while (!stop_ && !stop_requested_) {
     zmq_pollitem_t items[2] = {{router_, 0, ZMQ_POLLIN, 0}, {control_, 0, ZMQ_POLLIN, 0}};
-    zmq_poll(items, pending_end_ ? 1 : 2, 5);
+    const bool control_waits = pending_end_ || (pending_begin_ && pending_begin_->reply);  // a deferred reply first
+    zmq_poll(items, control_waits ? 1 : 2, 5);
     const int64_t now = wire::RealtimeNowNs();
     ReceiveData(now);
     SendReceipts(false);  // after a hello at once
     ReceiveControl(now);
+    FinishPhaseBegin(now, false);
     FinishPhaseEnd(now, false);
     const auto t = std::chrono::steady_clock::now();
     if (t >= next_receipts) {
@@ -525,6 +665,9 @@ int Server::Run() {
     }
   }
   const int64_t now = wire::RealtimeNowNs();
+  if (pending_begin_ && pending_begin_->reply)
+    Reply(json{{"ok", false}, {"error", "the host stopped before the phase began"}});
+  pending_begin_.reset();
   FinishPhaseEnd(now, true);
   EvaluateCaptures(now, true);
   WriteStatus(now, false);

@@ -35,6 +35,9 @@ struct ServeOptions {
   wire::FsyncPolicy fsync;
   std::optional<v1::Phase> initial_phase;  // begin this phase at start (tests, a fixed installation)
   double phase_sync_timeout_s = 3.0;       // phase end: how long to wait for the units' acks
+  // Phase begin: how long to wait for every expected unit (the studio's cameras with a unit_id) to be connected
+  // before the phase begins anyway, the missing ones named (a request's "wait_s" overrides it; 0 = at once).
+  double phase_wait_s = 10.0;
 };
 
 // Runs until `stop` or a control "stop"; returns the exit code (0 stopped; 2 with one line on stderr for bad

@@ -114,6 +114,11 @@ nlohmann::json StatusJson(const Ingest& ingest, const ServeCounters& c, const st
     caps.push_back(std::move(x));
   }
   j["captures"] = std::move(caps);
+  j["units_expected"] = c.units_expected;
+  j["units_missing"] = c.units_missing;
+  nlohmann::json late = nlohmann::json::array();
+  for (const LateJoin& l : c.late_joins) late.push_back({{"unit_id", l.unit_id}, {"phase", l.phase}, {"after_s", l.after_s}});
+  j["late_joins"] = std::move(late);
   return j;
 }
 
@@ -126,7 +131,15 @@ std::string StatusLine(const nlohmann::json& s) {
                 s["recorded"].get<uint64_t>(), s["duplicates"].get<uint64_t>(), s["malformed"].get<uint64_t>(),
                 s["zap_refused"].get<uint64_t>() + s["unauthorized"].get<uint64_t>(), s["missing"].get<uint64_t>(),
                 s["captures"].size(), s["phase"].get<std::string>().c_str());
-  return line;
+  std::string text = line;
+  const nlohmann::json missing = s.value("units_missing", nlohmann::json::array());
+  if (!missing.empty()) {
+    text += "; not connected:";
+    for (size_t i = 0; i < missing.size(); ++i) text += (i ? ", " : " ") + missing[i].get<std::string>();
+    text += " (" + std::to_string(missing.size()) + " of " +
+            std::to_string(s.value("units_expected", nlohmann::json::array()).size()) + " expected)";
+  }
+  return text;
 }
 
 std::string StatusTable(const nlohmann::json& s) {
@@ -146,6 +159,13 @@ std::string StatusTable(const nlohmann::json& s) {
                   u["restarts"].get<uint64_t>(), u.value("unit_messages_dropped", uint64_t{0}), offset,
                   u["last_seen_s_ago"].get<double>());
     out += row;
+  }
+  for (const nlohmann::json& l : s.value("late_joins", nlohmann::json::array())) {
+    char late[256];
+    std::snprintf(late, sizeof late, "  unit %s joined phase %s %.1f s after it began\n",
+                  l["unit_id"].get<std::string>().c_str(), l["phase"].get<std::string>().c_str(),
+                  l["after_s"].get<double>());
+    out += late;
   }
   for (const nlohmann::json& c : s["captures"]) {
     if (c["evaluated"].get<bool>()) out += "  " + c["verdict"].get<std::string>() + "\n";
