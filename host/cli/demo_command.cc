@@ -283,7 +283,9 @@ void RegisterDemoCommand(CLI::App& app, CommandAction* action) {
   cmd->add_option("--scenario", args->scenario, "scenario file (default: the built-in sim/scenarios/default.yaml)");
   cmd->add_option("--speed", args->speed, "scenario seconds per wall-clock second (default 4)")
       ->check(CLI::Range(0.1, 20.0));
-  cmd->add_option("--start-delay", args->start_delay_s, "seconds for the units to start before the scenario does")
+  cmd->add_option("--start-delay", args->start_delay_s,
+                  "at least this many seconds for the units to start before the scenario does (default 4; more "
+                  "when many units must each simulate the scenario)")
       ->check(CLI::Range(0.5, 60.0));
   cmd->callback([args, action] { *action = [args] { return Demo(*args); }; });
 }
