@@ -28,6 +28,7 @@
 #include "host/serve/control_client.h"
 #include "host/serve/status.h"
 #include "sim/default_scenario.h"
+#include "sim/features.h"
 #include "sim/scenario.h"
 #include "sim/session_writer.h"
 #include "sim/studio_generator.h"
@@ -129,7 +130,6 @@ int Demo(const DemoArgs& a) {
     WriteTextFileAtomically(scenario_file, std::string(sim::DefaultScenarioText()));
   }
   scenario_file = std::filesystem::absolute(scenario_file);
-  const auto t_sim = std::chrono::steady_clock::now();
   const sim::Scenario scenario = sim::LoadScenario(scenario_file);
   const sim::GeneratedStudio generated = sim::GenerateStudio(scenario);
 
@@ -138,8 +138,13 @@ int Demo(const DemoArgs& a) {
   options.replace_existing = true;
   options.write_log = false;
   const sim::SimulationSummary summary = sim::WriteSession(scenario, options, session);
-  // Every unit's source simulates the whole scenario once at its start (edge/source/synthetic_features_source.cc),
-  // about what this took: on C cores N units are up after ≈ N·that/C.
+  // Every unit's source loads the scenario and simulates its features once at its start
+  // (edge/source/synthetic_features_source.cc): what that takes here, and on C cores N units are up after ≈ N·that/C.
+  const auto t_sim = std::chrono::steady_clock::now();
+  {
+    const sim::GeneratedStudio g = sim::GenerateStudio(sim::LoadScenario(scenario_file));
+    (void)sim::SimulateFeatures(scenario, g, session::SimulationLevel::kFeatures);
+  }
   const double simulation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_sim).count();
   std::printf("   simulated studio: %d witness cameras, %d views, %d probes, %d lamps (the log is recorded live)\n",
               summary.witness_cameras, summary.views, summary.captures, summary.lamps);
@@ -166,10 +171,12 @@ int Demo(const DemoArgs& a) {
   const nlohmann::json serve_info = WaitForServe(session, serve_pid);
   const std::string control = serve_info["control_endpoint"], data = serve_info["data_endpoint"];
 
-  // The scenario starts once the units can be up: --start-delay, or longer where they need it (×1.5 and 1 s for
-  // process start and the CURVE handshake on a loaded machine).
+  // The scenario starts once the units can be up: --start-delay, or longer where they need it (×2 and 2 s for
+  // process start and the CURVE handshake on a loaded machine, at least 1.2 s per unit and core: 17 units of the
+  // large studio came up in 11-18 s on 2 busy cores, far more than their simulation's 0.25 s each).
   const double cores = std::max(1u, std::thread::hardware_concurrency());
-  const double bring_up_s = 1.5 * simulation_s * static_cast<double>(units.size()) / cores + 1.0;
+  const double per_unit_s = std::max(1.2, 2.0 * simulation_s);  // measured: ≈ 2 s of CPU per unit on a busy machine
+  const double bring_up_s = per_unit_s * static_cast<double>(units.size()) * 2.0 / cores + 2.0;
   const double start_delay_s = std::max(a.start_delay_s, bring_up_s);
   if (start_delay_s > a.start_delay_s)
     std::printf("   the scenario starts in %.1f s: %zu units each simulate it (%.2f s here) on %.0f cores\n", start_delay_s,

@@ -576,18 +576,17 @@ json Server::HandleMode(const json& q) {
   c.set_command_id(next_command_id_++);
   c.mutable_set_mode()->set_mode(pm.mode);
   c.mutable_set_mode()->set_pattern_every_nth_frame(pm.pattern_every_nth);
-  int sent = 0;
+  std::set<std::string> sent;
   for (const auto& [id, u] : ingest_->units()) {
     if (!unit.empty() && id != unit) continue;
-    sent += SendCommand(u, c) ? 1 : 0;
+    if (SendCommand(u, c)) sent.insert(id);
   }
-  std::vector<std::string> later;  // expected units that get it when they connect
-  for (const std::string& e : expected_units_) {
-    if (!unit.empty() && e != unit) continue;
-    const auto it = ingest_->units().find(e);
-    if (it == ingest_->units().end() || it->second.routing_id.empty()) later.push_back(e);
-  }
-  return json{{"ok", true}, {"units", sent}, {"command_id", c.command_id()}, {"at_hello", later}};
+  // Expected units it could not be sent to (never connected, or gone: ROUTER_MANDATORY refuses the send) get it
+  // at their next hello.
+  std::vector<std::string> later;
+  for (const std::string& e : expected_units_)
+    if ((unit.empty() || e == unit) && sent.count(e) == 0) later.push_back(e);
+  return json{{"ok", true}, {"units", sent.size()}, {"command_id", c.command_id()}, {"at_hello", later}};
 }
 
 void Server::ReceiveControl(int64_t now) {

@@ -5,6 +5,8 @@
 // lists the views it sent no frame for. Also the host side of issue 24 item 4: a mode set with `ctl mode` before
 // a unit connects is the mode it gets at its hello.
 #include "common/io/calibration_file.h"
+#include "common/session/session_folder.h"
+#include "common/studio/studio_yaml.h"
 #include "common/session/truth.h"
 #include "tests/host/serve/serve_fixture.h"
 
@@ -48,8 +50,16 @@ TEST_F(LateUnitTest, AUnitStarted5sAfterTheCalibrationPhaseBeganIsNamedAndItsCam
       lightcap::testing::RunCommand(kCli + " simulate " + scenario.string() + " --out " + session().string());
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
   std::filesystem::remove_all(session() / "log");  // the live host records the log
-  Process serve(kCli, {"serve", "--session", session().string(), "--insecure", "--bind", "tcp://127.0.0.1:*",
-                       "--status-interval", "0"},
+  // CURVE keys for the host and every witness unit, the studio's allow-list (the units always use CURVE).
+  edge::testing::WriteKeypair(dir_, "host");
+  const session::SessionPaths paths(session());
+  Studio studio = session::ReadSessionStudio(paths);
+  for (StudioCamera& c : studio.cameras)
+    if (!c.unit_id.empty() && c.role == CameraRole::kWitness)
+      c.curve_public_key = edge::testing::WriteKeypair(dir_, c.unit_id).public_z85;
+  SaveStudio(studio, paths.StudioYaml());
+  Process serve(kCli, {"serve", "--session", session().string(), "--key", (dir_ / "host.key").string(), "--bind",
+                       "tcp://127.0.0.1:*", "--status-interval", "0"},
                 dir_ / "serve.out");
   for (int i = 0; i < 500 && !std::filesystem::exists(session() / "serve.json"); ++i) std::this_thread::sleep_for(10ms);
   std::ifstream info(session() / "serve.json");
@@ -63,7 +73,8 @@ TEST_F(LateUnitTest, AUnitStarted5sAfterTheCalibrationPhaseBeganIsNamedAndItsCam
     std::ofstream(config) << "format: lightcap.edge/1\nunit_id: edge-" << camera << "\ncamera_id: " << camera
                           << "\nmode: idle\nsource: {kind: synthetic, level: features, scenario: " << scenario.string()
                           << ", camera: " << camera << ", speed: " << kSpeed << ", time_origin_ns: " << origin_ns
-                          << "}\nhost: {endpoint: \"" << endpoint_ << "\"}\ndelivery: {drain_timeout_s: 5}\n";
+                          << "}\nhost:\n  endpoint: " << endpoint_ << "\n  curve:\n"
+                          << edge::testing::CurveYaml("edge-" + camera, "host") << "delivery: {drain_timeout_s: 5}\n";
     return std::make_unique<Process>(edge::testing::EdgeBinary(), std::vector<std::string>{"--config", config.string()},
                                      dir_ / (camera + ".out"));
   };
@@ -76,6 +87,12 @@ TEST_F(LateUnitTest, AUnitStarted5sAfterTheCalibrationPhaseBeganIsNamedAndItsCam
   const nlohmann::json begin = nlohmann::json::parse(Ctl("phase calibration begin --wait 0"));
   const auto began = std::chrono::steady_clock::now();
   EXPECT_EQ(begin["units_missing"], nlohmann::json::array({kLate})) << begin.dump();
+  // The synthetic source never drops a frame: started late, it publishes the frames already due at once, so it
+  // would still deliver every view. A camera that boots late captures nothing before it is up: the operator holds
+  // the late unit idle (a mode set before it connects is the mode of its hello, issue 24) while it catches up to
+  // the scenario clock, then lets it stream — its first views are then missing from the log, as on a real stage.
+  EXPECT_EQ(nlohmann::json::parse(Ctl(std::string("mode idle --unit ") + kLate))["at_hello"],
+            nlohmann::json::array({kLate}));
   std::this_thread::sleep_until(began + 5s);
   units.push_back(start("w3"));
   ASSERT_TRUE(WaitForStatus(
@@ -86,6 +103,8 @@ TEST_F(LateUnitTest, AUnitStarted5sAfterTheCalibrationPhaseBeganIsNamedAndItsCam
       },
       "the late unit's join"));
   const nlohmann::json joined = Status();
+  std::this_thread::sleep_for(3s);  // its backlog (≤ 8 s of scenario at 10 fps) goes by in idle
+  Ctl(std::string("mode calibration --unit ") + kLate);
   for (auto& u : units) EXPECT_EQ(u->Wait(60s), 0) << u->Output();  // the scenario ends; each unit drains
   const nlohmann::json end = nlohmann::json::parse(Ctl("phase calibration end"));
   Ctl("stop");
@@ -113,7 +132,7 @@ TEST_F(LateUnitTest, AUnitStarted5sAfterTheCalibrationPhaseBeganIsNamedAndItsCam
   ASSERT_FALSE(w3.empty()) << summary.str();
   std::smatch m;
   ASSERT_TRUE(std::regex_search(w3, m, std::regex("no_frame: (\\d+), views_without_a_frame: \\[0, 1, 2"))) << w3;
-  // 5 s at speed 4 is 20 s of scenario: ≥ 35 of the views 0.5 s apart that began 1 s in (start-up adds more).
+  // 5 s + 3 s idle at speed 4 is 32 s of scenario: ≥ 35 of the views 0.5 s apart that began 1 s in.
   EXPECT_GE(std::stoi(m[1].str()), 35) << w3;
   for (const char* other : {"w0", "w1", "w2", "w4", "w5"})
     EXPECT_NE(Between(summary.str(), std::string("{camera: \"") + other + "\"", "}").find("no_frame: 0,"),
@@ -163,12 +182,12 @@ TEST_F(LateUnitTest, AModeSetBeforeAUnitConnectsIsTheModeItGetsAtItsHello) {
   auto u0c = StartUnit("u0", "u0", 30, 2);
   ASSERT_TRUE(WaitForStatus(
       [](const nlohmann::json& s) {
-        bool u0 = false, u1 = false;
+        bool u0_tracking = false, u1_idle = false;
         for (const nlohmann::json& u : s["units"]) {
-          u0 = u0 || (u["unit_id"] == "u0" && u["restarts"] == 2 && u["mode"] == "tracking" && u["fps"].get<double>() > 0);
-          u1 = u1 || (u["unit_id"] == "u1" && u["mode"] == "idle");
+          u0_tracking = u0_tracking || (u["unit_id"] == "u0" && u["restarts"] == 2 && u["mode"] == "tracking" && u["fps"].get<double>() > 0);
+          u1_idle = u1_idle || (u["unit_id"] == "u1" && u["mode"] == "idle");
         }
-        return u0 && u1;
+        return u0_tracking && u1_idle;
       },
       "u0's third run in tracking mode, u1 idle"));
   StopUnit(*u0c);
