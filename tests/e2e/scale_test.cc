@@ -87,7 +87,8 @@ TEST(Scale, AFailingStageEndsTheRunWithExit2AndItsNameAndClaimsNoOutputs) {
   const testing::CommandResult sim = testing::RunCommand(kCli + " simulate " + scenario + " --out " + out.string());
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
   std::filesystem::remove_all(out / "log");  // no recording: calibrate cannot run
-  const testing::CommandResult r = testing::RunCommand(kCli + " run " + out.string() + " 2>&1");
+  // In a subshell: its stderr joins stdout in order (RunCommand sends the outer stderr to a file).
+  const testing::CommandResult r = testing::RunCommand("(" + kCli + " run " + out.string() + " 2>&1)");
   EXPECT_EQ(r.exit_code, 2) << r.out;
   const std::string last = LastLine(r.out);
   EXPECT_EQ(last.rfind("lightcap run: stage calibrate failed (exit 2): ", 0), 0u) << r.out;
@@ -96,26 +97,27 @@ TEST(Scale, AFailingStageEndsTheRunWithExit2AndItsNameAndClaimsNoOutputs) {
 }
 
 TEST(Scale, AFailingStageEndsTheDemoWithExit2AndItsNameAndClaimsNoOutputs) {
-  // A studio with a calibration phase and nothing else: the live part records it, calibrate runs, and register
-  // fails (there is no probe capture to register); the demo must say so last and claim none of the light outputs.
+  // The default studio with a single calibration view: the live part records it, and calibrate fails (a camera
+  // needs ≥ 3 views for its intrinsics); the demo must say so last and claim no output.
   std::ifstream in(testing::SourceDir() / "sim/scenarios/default.yaml");
   std::stringstream text;
   text << in.rdbuf();
   std::string s = text.str();
-  const size_t probing = s.find("\nprobing:"), nominal = s.find("\nrig_nominal_error:");
-  ASSERT_TRUE(probing != std::string::npos && nominal != std::string::npos);
-  s.erase(probing, nominal - probing);
+  const size_t count = s.find("count: 160");
+  ASSERT_NE(count, std::string::npos);
+  s.replace(count, 10, "count: 1");
   const std::filesystem::path out = testing::ScratchDir();
-  std::ofstream(out / "calibration_only.yaml") << s;
-  const testing::CommandResult r = testing::RunCommand(kCli + " demo --speed 16 --scenario " +
-                                                       (out / "calibration_only.yaml").string() + " --out " +
-                                                       (out / "demo").string() + " 2>&1");
+  std::ofstream(out / "one_view.yaml") << s;
+  const testing::CommandResult r = testing::RunCommand("(" + kCli + " demo --speed 16 --scenario " +
+                                                       (out / "one_view.yaml").string() + " --out " +
+                                                       (out / "demo").string() + " 2>&1)");
   EXPECT_EQ(r.exit_code, 2) << r.out;
   const std::string last = LastLine(r.out);
-  EXPECT_EQ(last.rfind("lightcap demo: stage register failed (exit 2): ", 0), 0u) << r.out;
+  EXPECT_EQ(last.rfind("lightcap demo: stage calibrate failed (exit 2): camera ", 0), 0u) << r.out;
   EXPECT_EQ(r.out.find("Outputs:"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("demo done"), std::string::npos) << r.out;
-  EXPECT_TRUE(std::filesystem::exists(out / "demo/session/out/calibration.yaml"));
+  EXPECT_EQ(r.out.find("== lightcap register"), std::string::npos) << r.out;  // it stopped there
+  EXPECT_FALSE(std::filesystem::exists(out / "demo/session/out/calibration.yaml"));
   EXPECT_FALSE(std::filesystem::exists(out / "demo/session/out/lights.json"));
 }
 
