@@ -96,14 +96,18 @@ TEST_F(MissingViewsTest, AUnitThatJoinedLateIsCalibratedFromTheViewsItSawAndItsM
   EXPECT_EQ(w3.no_frame, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}));
   EXPECT_FALSE(w3.seen.empty());
   for (const ViewCoverage& c : d.coverage)
-    if (c.camera_id != "w3") EXPECT_TRUE(c.no_frame.empty()) << c.camera_id;
+    if (c.camera_id != "w3") {
+      EXPECT_TRUE(c.no_frame.empty()) << c.camera_id;
+    }
   EXPECT_NE(report.missing.find("1 of 7 cameras sent no frame for some of the 40 views (w3 10)"), std::string::npos)
       << report.missing;
   bool noted = false;
   for (const std::string& n : report.notes) noted = noted || n.find("camera 'w3': no frame for 10 of 40 views (0–9)") == 0;
   EXPECT_TRUE(noted);
   for (const PatternObservation& o : d.observations)
-    if (d.cameras[o.camera].id == "w3") EXPECT_GE(o.view, 10);
+    if (d.cameras[o.camera].id == "w3") {
+      EXPECT_GE(o.view, 10);
+    }
   ASSERT_TRUE(d.world_reference.has_value());  // the other cameras saw the floor view
   EXPECT_EQ(FindDataProblem(d), "");
 }
