@@ -53,10 +53,19 @@ function(lightcap_add_test name)
   lightcap_target_defaults(${name})
   target_link_libraries(${name} PRIVATE ${arg_DEPS} lightcap::testing GTest::gtest_main GTest::gmock)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
-  set(labels unit ${arg_LABELS})
+  # One label per test: gtest_discover_tests writes PROPERTIES unquoted, so a list "unit;soak" would become
+  # "LABELS unit soak" (soak a property name, not a label) and `ctest -L soak` would find nothing.
+  set(label unit)
+  if(arg_LABELS)
+    list(LENGTH arg_LABELS n)
+    if(n GREATER 1)
+      message(FATAL_ERROR "lightcap_add_test(${name}): one label only (got ${arg_LABELS})")
+    endif()
+    set(label ${arg_LABELS})
+  endif()
   gtest_discover_tests(${name}
                        WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
-                       PROPERTIES LABELS "${labels}" ENVIRONMENT "LIGHTCAP_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                       PROPERTIES LABELS "${label}" ENVIRONMENT "LIGHTCAP_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 

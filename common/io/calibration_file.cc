@@ -8,6 +8,8 @@
 #include <cmath>
 #include <ctime>
 #include <functional>
+#include <new>
+#include <stdexcept>
 
 #include "common/base/error.h"
 #include "common/io/text_file.h"
@@ -199,9 +201,23 @@ class NodeReader {
     Require(node, field);
     cv::Mat m;
     try {
-      if (node.isMap()) node >> m;
+      if (node.isMap()) {
+        // OpenCV allocates rows x cols before it reads the data: a damaged size must not allocate gigabytes.
+        const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+        if (!rows.isInt() || !cols.isInt()) Fail(field, "an opencv-matrix needs integer rows and cols");
+        const long long n = static_cast<long long>(static_cast<int>(rows)) * static_cast<int>(cols);
+        if (n <= 0 || n > static_cast<long long>(data.size())) {
+          Fail(field, "opencv-matrix rows x cols = " + std::to_string(n) + " but its data holds " +
+                          std::to_string(data.size()) + " values");
+        }
+        node >> m;
+      }
     } catch (const cv::Exception& e) {
       Fail(field, "not a readable opencv-matrix: " + e.err);
+    } catch (const std::length_error&) {  // OpenCV sizes its buffer from rows x cols before reading data
+      Fail(field, "not a readable opencv-matrix: its rows x cols do not fit in memory");
+    } catch (const std::bad_alloc&) {
+      Fail(field, "not a readable opencv-matrix: its rows x cols do not fit in memory");
     }
     if (m.empty()) Fail(field, "expected an opencv-matrix (rows, cols, dt, data)");
     if (m.channels() != 1)
@@ -228,9 +244,36 @@ class NodeReader {
   std::string file_;
 };
 
+// OpenCV 4.6's XML parser dereferences null on some malformed input (a prolog cut short: `<?xml von=`, found by
+// fuzzing): an XML file must be an <opencv_storage> document whose tags all close before OpenCV sees it.
+void CheckXmlShape(const std::string& text, const std::string& file) {
+  const std::size_t first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos || text.compare(first, 5, "<?xml") != 0) return;
+  const auto fail = [&](const std::string& why) { throw InputError({file, 0, ""}, "malformed FileStorage XML: " + why); };
+  const std::size_t prolog_end = text.find("?>", first);
+  if (prolog_end == std::string::npos) fail("the <?xml ...?> prolog does not end");
+  const std::size_t root = text.find("<opencv_storage>", prolog_end);
+  if (root == std::string::npos) fail("no <opencv_storage> element after the prolog");
+  const std::size_t last = text.find_last_not_of(" \t\r\n");
+  if (last == std::string::npos || last + 1 < 17 || text.compare(last + 1 - 17, 17, "</opencv_storage>") != 0)
+    fail("the file does not end with </opencv_storage>");
+  bool open = false;
+  for (std::size_t i = prolog_end + 2; i < text.size(); ++i) {
+    if (text[i] == '<') {
+      if (open) fail("a '<' inside a tag at byte " + std::to_string(i));
+      open = true;
+    } else if (text[i] == '>') {
+      open = false;
+    } else if (text[i] == '\0') {
+      fail("a NUL byte at " + std::to_string(i));
+    }
+  }
+}
+
 cv::FileStorage OpenForReading(const std::filesystem::path& path) {
   const std::string file = path.string();
   const std::string text = ReadTextFile(path);
+  CheckXmlShape(text, file);
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
@@ -301,6 +344,7 @@ CameraIntrinsics ReadIntrinsics(const NodeReader& r, const cv::FileNode& node, c
 MultiCameraCalibration ParseMulti(const cv::FileStorage& fs, const std::string& file) {
   const NodeReader r(file);
   const cv::FileNode root = fs.root();
+  if (!root.isMap()) r.Fail("", "the top level must be a map of nodes (format, num_cameras, cameras)");
   const std::string format = r.String(root["format"], "format");
   if (format != kCalibrationFormat) {
     r.Fail("format", "expected '" + std::string(kCalibrationFormat) + "', got '" + format + "'");
@@ -369,6 +413,7 @@ MultiCameraCalibration ParseMulti(const cv::FileStorage& fs, const std::string& 
 OpenCvCameraCalibration ParseSingle(const cv::FileStorage& fs, const std::string& file) {
   const NodeReader r(file);
   const cv::FileNode root = fs.root();
+  if (!root.isMap()) r.Fail("", "the top level must be a map of nodes (camera_matrix, distortion_coefficients, ...)");
   OpenCvCameraCalibration out;
   CameraModel model = PinholeBrownConrady{};
   if (!NodeReader::Absent(root["fisheye_model"])) {
@@ -453,8 +498,21 @@ int MultiCameraCalibration::JointCovarianceOffset(std::size_t i) const {
   return offset;
 }
 
+// Runs a parse of `file`; what OpenCV's FileNode accessors throw on a damaged file (a node read as a map that is
+// not one, a string whose stored length is corrupt) becomes an InputError naming the file: bad input, not a bug.
+template <typename Parse>
+auto Guarded(const std::string& file, Parse parse) {
+  try {
+    return parse();
+  } catch (const cv::Exception& e) {
+    throw InputError({file, 0, ""}, "FileStorage could not read a node (damaged file?): " + e.err);
+  } catch (const std::length_error&) {
+    throw InputError({file, 0, ""}, "FileStorage could not read a node: a stored length is out of range (damaged file?)");
+  }
+}
+
 MultiCameraCalibration ReadCalibrationFile(const std::filesystem::path& path) {
-  return ParseMulti(OpenForReading(path), path.string());
+  return Guarded(path.string(), [&] { return ParseMulti(OpenForReading(path), path.string()); });
 }
 
 void WriteOpenCvCalibrationFile(const OpenCvCameraCalibration& calibration, const std::filesystem::path& path) {
@@ -488,13 +546,18 @@ void WriteOpenCvCalibrationFile(const OpenCvCameraCalibration& calibration, cons
 }
 
 OpenCvCameraCalibration ReadOpenCvCalibrationFile(const std::filesystem::path& path) {
-  return ParseSingle(OpenForReading(path), path.string());
+  return Guarded(path.string(), [&] { return ParseSingle(OpenForReading(path), path.string()); });
 }
 
-CameraIntrinsics ReadCameraIntrinsics(const std::filesystem::path& path, std::string_view camera_id) {
+namespace {
+
+CameraIntrinsics ReadCameraIntrinsicsUnguarded(const std::filesystem::path& path, std::string_view camera_id) {
   const std::string file = path.string();
   const cv::FileStorage fs = OpenForReading(path);
   const cv::FileNode root = fs.root();
+  if (!root.isMap()) {
+    throw InputError({file, 0, ""}, "the top level must be a map of nodes (a lightcap or OpenCV calibration file)");
+  }
   if (!NodeReader::Absent(root["format"])) {
     const MultiCameraCalibration all = ParseMulti(fs, file);
     std::string ids;
@@ -515,6 +578,12 @@ CameraIntrinsics ReadCameraIntrinsics(const std::filesystem::path& path, std::st
   throw InputError({file, 0, ""},
                    "neither a lightcap calibration file (no 'format' node) nor an OpenCV camera file "
                    "(no 'camera_matrix' node)");
+}
+
+}  // namespace
+
+CameraIntrinsics ReadCameraIntrinsics(const std::filesystem::path& path, std::string_view camera_id) {
+  return Guarded(path.string(), [&] { return ReadCameraIntrinsicsUnguarded(path, camera_id); });
 }
 
 }  // namespace lightcap
