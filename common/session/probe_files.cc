@@ -23,7 +23,7 @@ void CheckIndex(const YamlNode& node, int expected) {
 std::string ProbeCapturesToYaml(const ProbeCaptures& captures) {
   std::string out = "# lightcap probe captures; format: docs/formats.md, \"Session folder\".\n";
   out += "format: " + std::string(kCapturesFormat) + "\n";
-  out += "camera_id: " + captures.camera_id + "\n";
+  out += "camera_id: " + YamlQuoted(captures.camera_id) + "\n";
   out += captures.captures.empty() ? "captures: []\n" : "captures:\n";
   for (const ProbeCapture& c : captures.captures) {
     out += "  - probe_index: " + std::to_string(c.probe_index) + "\n";
@@ -77,7 +77,7 @@ void WriteProbeCaptures(const ProbeCaptures& captures, const std::filesystem::pa
 std::string ProbeBlobsToYaml(const ProbeBlobs& blobs) {
   std::string out = "# lightcap probe blobs; format: docs/formats.md, \"Probe blobs\".\n";
   out += "format: " + std::string(kBlobsFormat) + "\n";
-  out += "camera_id: " + blobs.camera_id + "\n";
+  out += "camera_id: " + YamlQuoted(blobs.camera_id) + "\n";
   out += blobs.probes.empty() ? "probes: []\n" : "probes:\n";
   for (const ProbeBlobList& p : blobs.probes) {
     out += "  - probe_index: " + std::to_string(p.probe_index) + "\n";

@@ -10,7 +10,7 @@ namespace lightcap::session {
 std::string ProbeResponseToYaml(const ProbeResponse& r) {
   std::string out = "# lightcap probe camera response; format: docs/formats.md, \"Probe camera response\".\n";
   out += "format: " + std::string(kResponseFormat) + "\n";
-  out += "camera_id: " + r.camera_id + "\n";
+  out += "camera_id: " + YamlQuoted(r.camera_id) + "\n";
   out += "bits: " + std::to_string(r.bits) + "\n";
   out += "gain: " + YamlNumber(r.gain) + "\n";
   out += "source: " + r.source + "\n";
