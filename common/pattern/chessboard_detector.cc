@@ -11,22 +11,6 @@
 #include "common/pattern/pattern_verify.h"
 
 namespace lightcap {
-namespace {
-
-// Smallest distance between grid neighbours (along rows and columns), pixels.
-double MinNeighbourDistance(const std::vector<cv::Point2f>& corners, cv::Size size) {
-  double d = HUGE_VAL;
-  for (int r = 0; r < size.height; ++r) {
-    for (int c = 0; c < size.width; ++c) {
-      const cv::Point2f& p = corners[r * size.width + c];
-      if (c + 1 < size.width) d = std::min(d, cv::norm(p - corners[r * size.width + c + 1]));
-      if (r + 1 < size.height) d = std::min(d, cv::norm(p - corners[(r + 1) * size.width + c]));
-    }
-  }
-  return d;
-}
-
-}  // namespace
 
 PatternDetection DetectChessboard(const cv::Mat& grey, const CalibrationPattern& pattern,
                                   const PatternDetectorOptions& options) {
@@ -51,7 +35,8 @@ PatternDetection DetectChessboard(const cv::Mat& grey, const CalibrationPattern&
             grey, size, corners,
             cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK) &&
         static_cast<int>(corners.size()) == size.area()) {
-      const double d_min = MinNeighbourDistance(corners, size);
+      const std::vector<double> nn = GridNeighbourDistances(corners, size);
+      const double d_min = *std::min_element(nn.begin(), nn.end());
       const int half = options.adapt_subpix_window
                            ? std::clamp(static_cast<int>(0.4 * d_min), 2, options.max_subpix_half_window)
                            : options.max_subpix_half_window;

@@ -91,27 +91,6 @@ double SaddleHarmonic(const cv::Mat& grey, cv::Point2f c, double radius) {
   return 2.0 * std::norm(x2) / (kRingSamples * var);
 }
 
-// Distance from each grid point to its nearest row/column neighbour.
-std::vector<double> GridNeighbourDistances(const std::vector<cv::Point2f>& p, cv::Size size) {
-  std::vector<double> d(p.size(), HUGE_VAL);
-  for (int r = 0; r < size.height; ++r) {
-    for (int c = 0; c < size.width; ++c) {
-      const int i = r * size.width + c;
-      if (c + 1 < size.width) {
-        const double dij = cv::norm(p[i] - p[i + 1]);
-        d[i] = std::min(d[i], dij);
-        d[i + 1] = std::min(d[i + 1], dij);
-      }
-      if (r + 1 < size.height) {
-        const double dij = cv::norm(p[i] - p[i + size.width]);
-        d[i] = std::min(d[i], dij);
-        d[i + size.width] = std::min(d[i + size.width], dij);
-      }
-    }
-  }
-  return d;
-}
-
 // Median grey level of a cell (the quad of corners (r, c)…(r+1, c+1)): its centre and four points towards its
 // corners, so that a blurred edge or a fleck does not decide it. NaN when it leaves the image.
 double CellLevel(const cv::Mat& grey, const std::vector<cv::Point2f>& p, cv::Size size, int r, int c) {
@@ -244,6 +223,26 @@ bool MeasureDisc(const cv::Mat& grey, cv::Point2f c, double radius, double expec
 }
 
 }  // namespace
+
+std::vector<double> GridNeighbourDistances(const std::vector<cv::Point2f>& p, cv::Size size) {
+  std::vector<double> d(p.size(), HUGE_VAL);
+  for (int r = 0; r < size.height; ++r) {
+    for (int c = 0; c < size.width; ++c) {
+      const int i = r * size.width + c;
+      if (c + 1 < size.width) {
+        const double dij = cv::norm(p[i] - p[i + 1]);
+        d[i] = std::min(d[i], dij);
+        d[i + 1] = std::min(d[i + 1], dij);
+      }
+      if (r + 1 < size.height) {
+        const double dij = cv::norm(p[i] - p[i + size.width]);
+        d[i] = std::min(d[i], dij);
+        d[i + size.width] = std::min(d[i + size.width], dij);
+      }
+    }
+  }
+  return d;
+}
 
 PatternAppearance VerifyChessboardAppearance(const cv::Mat& grey, const CalibrationPattern& pattern,
                                              const std::vector<cv::Point2f>& corners) {

@@ -43,6 +43,9 @@ struct PatternAppearance {
   double median_ellipse_mismatch = 0.0;
 };
 
+// Distance (pixels) from each point of a row-major grid of cv::Size(cols, rows) to its nearest row/column neighbour.
+[[nodiscard]] std::vector<double> GridNeighbourDistances(const std::vector<cv::Point2f>& points, cv::Size size);
+
 // `corners` row-major, cv::Size(cols, rows) = pattern.PatternSize(), as cv::findChessboardCorners returns them.
 [[nodiscard]] PatternAppearance VerifyChessboardAppearance(const cv::Mat& grey, const CalibrationPattern& pattern,
                                                            const std::vector<cv::Point2f>& corners);
