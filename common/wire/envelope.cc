@@ -158,7 +158,9 @@ DecodeStatus ValidateEnvelope(const v1::Envelope& envelope, std::string* why) {
       return ValidateRanges(envelope.heartbeat().abandoned(), h.sequence(), "heartbeat", why);
     case v1::Envelope::kCommand: return ValidateCommand(envelope.command(), why);
     case v1::Envelope::kHello:
-      if (!Finite(envelope.hello().nominal_fps())) return Invalid(why, "hello: non-finite nominal_fps");
+      if (!Finite(envelope.hello().nominal_fps()) || !Finite(envelope.hello().uptime_s())) {
+        return Invalid(why, "hello: non-finite nominal_fps or uptime_s");
+      }
       return ValidateRanges(envelope.hello().abandoned(), h.sequence(), "hello", why);
     case v1::Envelope::kAck:
       if (!envelope.ack().ok() && envelope.ack().error().empty()) {

@@ -130,6 +130,17 @@ TEST(Envelope, InvalidPayloadsAreNamed) {
   thresholds.mutable_command()->mutable_set_thresholds()->set_min_marker_area_px(50);
   thresholds.mutable_command()->mutable_set_thresholds()->set_max_marker_area_px(10);
   EXPECT_EQ(RoundTrip(thresholds, &why), DecodeStatus::kInvalidPayload);
+
+  // Found by the CI fuzz run: a hello's uptime_s was not checked, so a NaN was accepted and no longer equal to
+  // itself after a round trip (tests/fuzz/envelope_fuzz.cc). Every double of every payload is checked now.
+  for (const bool nan_uptime : {true, false}) {
+    v1::Envelope hello;
+    FillHeader("w0", 1, 1, 1, hello.mutable_header());
+    hello.mutable_hello()->set_nominal_fps(nan_uptime ? 30.0 : std::numeric_limits<double>::infinity());
+    hello.mutable_hello()->set_uptime_s(nan_uptime ? std::numeric_limits<double>::quiet_NaN() : 1.5);
+    EXPECT_EQ(RoundTrip(hello, &why), DecodeStatus::kInvalidPayload);
+    EXPECT_NE(why.find("hello: non-finite nominal_fps or uptime_s"), std::string::npos) << why;
+  }
 }
 
 TEST(Envelope, RandomBytesNeverCrashAndAreCounted) {
