@@ -7,7 +7,10 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "edge/detect/marker_detector.h"
 #include "sim/render/yuv.h"
@@ -20,27 +23,14 @@ namespace {
 
 using testing::MarkerScene;
 using testing::MarkerTruth;
+using testing::BinOf;
+using testing::kBinNames;
+using testing::Tally;
 
 constexpr int kWidth = 480, kHeight = 360;
 constexpr int kMarkersPerFrame = 10;
 // 2 DN read noise per channel of the delivered 8-bit frame (the issue's acceptance).
 const sim::SensorNoise kNoise{2.0, 0.0};
-
-// Size bins by the silhouette's diameter (pixels): [10, 20), [20, 30), [30, 50].
-int BinOf(double d) { return d < 20 ? 0 : d < 30 ? 1 : 2; }
-const char* kBinNames[] = {"10-20 px", "20-30 px", "30-50 px"};
-
-struct Tally {
-  int n = 0;
-  double sx = 0, sy = 0, s2 = 0, sigma2 = 0;
-  void Add(const Eigen::Vector2d& e, double sigma) {
-    ++n, sx += e.x(), sy += e.y(), s2 += e.squaredNorm(), sigma2 += sigma * sigma;
-  }
-  double Rms() const { return n ? std::sqrt(s2 / n) : 0; }           // 2-D
-  double RmsAxis() const { return n ? std::sqrt(s2 / (2.0 * n)) : 0; }  // per axis
-  double SigmaRms() const { return n ? std::sqrt(sigma2 / n) : 0; }
-  double BiasMax() const { return n ? std::max(std::abs(sx), std::abs(sy)) / n : 0; }
-};
 
 struct Result {
   Tally all;
@@ -139,6 +129,26 @@ void Print(const std::string& name, const char* noise, const Result& r) {
   std::printf("\n");
 }
 
+// Every input's result on `count` scenes made with `seed`, frame f rendered with `noise` seeded noise_seed + f;
+// each printed with `label`.
+std::vector<std::pair<Input, Result>> ScoreEveryInput(int count, uint64_t seed, const sim::SensorNoise& noise,
+                                                      uint64_t noise_seed, const char* label) {
+  std::optional<MarkerDetector> detector = MarkerDetector::Create(Classes(), {}, nullptr);
+  EXPECT_TRUE(detector);
+  if (!detector) return {};
+  const std::vector<MarkerScene> scenes = Scenes(count, seed);
+  std::vector<cv::Mat> frames;
+  for (std::size_t f = 0; f < scenes.size(); ++f) frames.push_back(testing::RenderScene(scenes[f], noise, noise_seed + f));
+  std::vector<std::pair<Input, Result>> results;
+  for (const Input& input : Inputs()) {
+    Result r;
+    for (std::size_t f = 0; f < scenes.size(); ++f) Score(Detect(*detector, frames[f], input), scenes[f], &r);
+    Print(input.name, label, r);
+    results.emplace_back(input, r);
+  }
+  return results;
+}
+
 // The two tests below are the issue's full acceptance (issue 24). They are DISABLED because they do not hold yet
 // (run them with --gtest_also_run_disabled_tests); measured: noise-free RMS 0.023-0.034 px for the centre and left
 // sitings (bound 0.02), top-left sampling 0.084 px noise-free and 0.095 px at 2 DN (aliasing of the point-sampled
@@ -149,15 +159,7 @@ void Print(const std::string& name, const char* noise, const Result& r) {
 // (whose point-sampled chroma aliases) centroid RMS <= 0.07 px and no colour class biased by more than 0.01 px plus
 // 3 standard errors of its mean (RMS/sqrt(n)) on either axis.
 TEST(ChromaSiting, WhatHoldsOnEverySiting) {
-  std::optional<MarkerDetector> detector = MarkerDetector::Create(Classes(), {}, nullptr);
-  ASSERT_TRUE(detector);
-  const std::vector<MarkerScene> scenes = Scenes(36, 23);
-  std::vector<cv::Mat> frames;
-  for (std::size_t f = 0; f < scenes.size(); ++f) frames.push_back(testing::RenderScene(scenes[f], kNoise, 100 + f));
-  for (const Input& input : Inputs()) {
-    Result r;
-    for (std::size_t f = 0; f < scenes.size(); ++f) Score(Detect(*detector, frames[f], input), scenes[f], &r);
-    Print(input.name, "2 DN", r);
+  for (const auto& [input, r] : ScoreEveryInput(36, 23, kNoise, 100, "2 DN")) {
     EXPECT_GE(r.expected, 300);
     EXPECT_EQ(r.found, r.expected) << input.name;
     EXPECT_EQ(r.extra, 0) << input.name;
@@ -173,15 +175,7 @@ TEST(ChromaSiting, WhatHoldsOnEverySiting) {
 // colour class biased by more than 0.01 px on either axis (the issue's acceptance). What remains is the coverage
 // estimate in the sRGB-encoded domain and the aliasing of the 2 × 2 blocks (0.013 px on the 2 × 2 average).
 TEST(ChromaSiting, DISABLED_NoiseFreeCentroidsDoNotDependOnTheSubsampling) {
-  std::optional<MarkerDetector> detector = MarkerDetector::Create(Classes(), {}, nullptr);
-  ASSERT_TRUE(detector);
-  const std::vector<MarkerScene> scenes = Scenes(24, 11);
-  std::vector<cv::Mat> frames;
-  for (std::size_t f = 0; f < scenes.size(); ++f) frames.push_back(testing::RenderScene(scenes[f], {}, f));
-  for (const Input& input : Inputs()) {
-    Result r;
-    for (std::size_t f = 0; f < scenes.size(); ++f) Score(Detect(*detector, frames[f], input), scenes[f], &r);
-    Print(input.name, "clean", r);
+  for (const auto& [input, r] : ScoreEveryInput(24, 11, {}, 0, "clean")) {
     EXPECT_GE(r.expected, 200);
     EXPECT_EQ(r.found, r.expected) << input.name;
     EXPECT_EQ(r.extra, 0) << input.name;
@@ -194,15 +188,7 @@ TEST(ChromaSiting, DISABLED_NoiseFreeCentroidsDoNotDependOnTheSubsampling) {
 // [0.7, 1.5]); per colour class the mean error within 0.01 px plus its own sampling error (3·RMS/√n: the mean of
 // n noisy errors scatters by RMS/√n about the bias). 100 % found, none extra.
 TEST(ChromaSiting, DISABLED_NoisyCentroidsAndTheirSigmaDoNotDependOnTheSubsampling) {
-  std::optional<MarkerDetector> detector = MarkerDetector::Create(Classes(), {}, nullptr);
-  ASSERT_TRUE(detector);
-  const std::vector<MarkerScene> scenes = Scenes(36, 23);
-  std::vector<cv::Mat> frames;
-  for (std::size_t f = 0; f < scenes.size(); ++f) frames.push_back(testing::RenderScene(scenes[f], kNoise, 100 + f));
-  for (const Input& input : Inputs()) {
-    Result r;
-    for (std::size_t f = 0; f < scenes.size(); ++f) Score(Detect(*detector, frames[f], input), scenes[f], &r);
-    Print(input.name, "2 DN", r);
+  for (const auto& [input, r] : ScoreEveryInput(36, 23, kNoise, 100, "2 DN")) {
     EXPECT_GE(r.expected, 300);
     EXPECT_EQ(r.found, r.expected) << input.name;
     EXPECT_EQ(r.extra, 0) << input.name;

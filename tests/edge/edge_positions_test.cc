@@ -30,21 +30,6 @@ constexpr int kWidth = 480, kHeight = 360, kFrames = 16, kMarkersPerFrame = 10;
 const sim::SensorNoise kNoise{2.0, 0.0};  // 2 DN read noise per channel (the acceptance)
 constexpr auto kRunTimeout = 60s;
 
-int BinOf(double d) { return d < 20 ? 0 : d < 30 ? 1 : 2; }
-const char* kBinNames[] = {"10-20 px", "20-30 px", "30-50 px"};
-
-struct Tally {
-  int n = 0;
-  double sx = 0, sy = 0, s2 = 0, sigma2 = 0;
-  void Add(const Eigen::Vector2d& e, double sigma) {
-    ++n, sx += e.x(), sy += e.y(), s2 += e.squaredNorm(), sigma2 += sigma * sigma;
-  }
-  double Rms() const { return n ? std::sqrt(s2 / n) : 0; }
-  double RmsAxis() const { return n ? std::sqrt(s2 / (2.0 * n)) : 0; }
-  double SigmaRms() const { return n ? std::sqrt(sigma2 / n) : 0; }
-  double BiasMax() const { return n ? std::max(std::abs(sx), std::abs(sy)) / n : 0; }
-};
-
 class EdgePositionsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {

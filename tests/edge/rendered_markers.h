@@ -5,6 +5,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <opencv2/core/mat.hpp>
@@ -48,5 +50,22 @@ cv::Mat RenderScene(const MarkerScene& scene, const sim::SensorNoise& noise, uin
 // (C420jpeg centre, C420mpeg2 left, C420paldv top-left): what the files source reads with that siting.
 void WriteY4m(const std::filesystem::path& path, int width, int height, ChromaSiting siting,
               const std::vector<std::vector<uint8_t>>& i420_frames);
+
+// Size bins by the silhouette's diameter (pixels): [10, 20), [20, 30), [30, 50].
+inline int BinOf(double diameter_px) { return diameter_px < 20 ? 0 : diameter_px < 30 ? 1 : 2; }
+inline constexpr const char* kBinNames[] = {"10-20 px", "20-30 px", "30-50 px"};
+
+// Position errors against the truth and the σs the detector stated for them.
+struct Tally {
+  int n = 0;
+  double sx = 0, sy = 0, s2 = 0, sigma2 = 0;
+  void Add(const Eigen::Vector2d& e, double sigma) {
+    ++n, sx += e.x(), sy += e.y(), s2 += e.squaredNorm(), sigma2 += sigma * sigma;
+  }
+  double Rms() const { return n ? std::sqrt(s2 / n) : 0; }              // 2-D
+  double RmsAxis() const { return n ? std::sqrt(s2 / (2.0 * n)) : 0; }  // per axis
+  double SigmaRms() const { return n ? std::sqrt(sigma2 / n) : 0; }
+  double BiasMax() const { return n ? std::max(std::abs(sx), std::abs(sy)) / n : 0; }
+};
 
 }  // namespace lightcap::edge::testing
