@@ -361,20 +361,8 @@ LightReport BuildLightReport(const ReportInputs& in) {
            std::to_string(in.cameras.size()) + " calibrated cameras; intensities " +
            (r.photometric ? "in candela" : "relative") + (in.truth ? "; a simulated session (truth/truth.yaml)" : "") +
            ". docs/report.md describes every part of this page.</p>\n");
-  CalibrationSection(in, &page);
-
-  page.Add("<h2 id=\"plan\">Probes, lights and cameras</h2>\n");
-  const PlanScene scene = MakePlanScene(in);
-  double k_top = 0.0, k_side = 0.0;
-  const cv::Mat top = DrawPlanView(scene, PlanView::kTop, 0.0, &k_top);
-  const cv::Mat side = DrawPlanView(scene, PlanView::kSide, 0.0, &k_side);
-  page.Plot("plot-top-view", top,
-            "Top view: each light at its position with its cone to the cut-off phi0 (filled) and to its beam angle "
-            "(outline), its 1 sigma position ellipse magnified x" +
-                Fmt("%.0f", k_top) + "; probes as dots, cameras as frusta.");
-  page.Plot("plot-side-view", side,
-            "Side view (from the front, x right, z up): the same, ellipses magnified x" + Fmt("%.0f", k_side) + ".");
-
+  // The lights first (table, plan views, fall-off fits, the estimate's warnings), then how well the floor and a
+  // renderer agree, then the calibration underneath (docs/report.md).
   page.Add("<h2 id=\"lights\">Lights</h2>\n");
   LightsTable(in, &page);
   if (in.truth) ComparisonTable(in, &page);
@@ -390,6 +378,18 @@ LightReport BuildLightReport(const ReportInputs& in) {
     page.Add("</ul>\n");
   }
 
+  page.Add("<h2 id=\"plan\">Probes, lights and cameras</h2>\n");
+  const PlanScene scene = MakePlanScene(in);
+  double k_top = 0.0, k_side = 0.0;
+  const cv::Mat top = DrawPlanView(scene, PlanView::kTop, 0.0, &k_top);
+  const cv::Mat side = DrawPlanView(scene, PlanView::kSide, 0.0, &k_side);
+  page.Plot("plot-top-view", top,
+            "Top view: each light at its position with its cone to the cut-off phi0 (filled) and to its beam angle "
+            "(outline), its 1 sigma position ellipse magnified x" +
+                Fmt("%.0f", k_top) + "; probes as dots, cameras as frusta.");
+  page.Plot("plot-side-view", side,
+            "Side view (from the front, x right, z up): the same, ellipses magnified x" + Fmt("%.0f", k_side) + ".");
+
   page.Add(
       "<h2 id=\"falloff\">Fall-off fits</h2>\n<p>Each light's measurements (the probes' blobs: intensity "
       "y = B&middot;d&sup2;/C(&theta;) against the angle &phi; off the fitted beam axis), normalised by k2, and "
@@ -400,13 +400,14 @@ LightReport BuildLightReport(const ReportInputs& in) {
       page.Plot("plot-falloff-" + SafeFileName(l.record.id), DrawFalloffPlot(l),
                 "Fall-off of " + l.record.id + ": " + std::to_string(l.observations.size()) + " measurements");
 
-  IlluminanceSection(in, &r, &page);
-  RenderCheckSection(in, &page);
   if (!in.warnings.empty()) {
     page.Add("<h2 id=\"warnings\">Warnings of lightcap estimate</h2><ul>\n");
     for (const std::string& w : in.warnings) page.Add("<li>" + Escape(w) + "</li>\n");
     page.Add("</ul>\n");
   }
+  IlluminanceSection(in, &r, &page);
+  RenderCheckSection(in, &page);
+  CalibrationSection(in, &page);
   page.Add("</body></html>\n");
   r.html = page.Take();
   return r;

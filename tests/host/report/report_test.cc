@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -198,6 +199,13 @@ TEST(Report, PageIsSelfContainedAndHoldsEveryPlot) {
   for (const char* cam : {"principal", ">w0<", ">w5<"}) EXPECT_NE(s.html.find(cam), std::string::npos) << cam;
   for (const char* lamp : {">key<", ">fill<", ">back<", ">kicker<"}) EXPECT_NE(s.html.find(lamp), std::string::npos);
   EXPECT_NE(s.html.find("Found 4 of 4 lamps, 0 missed, 0 false lights"), std::string::npos);
+  // The lights first, the calibration underneath them last (docs/report.md "What the page holds").
+  std::vector<std::size_t> at;
+  for (const char* id : {"lights", "plan", "falloff", "illuminance", "render-check", "calibration"}) {
+    at.push_back(s.html.find(std::string("<h2 id=\"") + id + "\""));
+    EXPECT_NE(at.back(), std::string::npos) << id;
+  }
+  EXPECT_TRUE(std::is_sorted(at.begin(), at.end())) << "sections out of order";
 }
 
 // The illuminance the maps show, from the estimated lights and from the true lamps, over the lit floor. The bound
