@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "common/base/error.h"
+#include "common/io/filestorage_shape.h"
 #include "common/io/text_file.h"
 #include "common/io/yaml_reader.h"
 
@@ -244,36 +245,11 @@ class NodeReader {
   std::string file_;
 };
 
-// OpenCV 4.6's XML parser dereferences null on some malformed input (a prolog cut short: `<?xml von=`, found by
-// fuzzing): an XML file must be an <opencv_storage> document whose tags all close before OpenCV sees it.
-void CheckXmlShape(const std::string& text, const std::string& file) {
-  const std::size_t first = text.find_first_not_of(" \t\r\n");
-  if (first == std::string::npos || text.compare(first, 5, "<?xml") != 0) return;
-  const auto fail = [&](const std::string& why) { throw InputError({file, 0, ""}, "malformed FileStorage XML: " + why); };
-  const std::size_t prolog_end = text.find("?>", first);
-  if (prolog_end == std::string::npos) fail("the <?xml ...?> prolog does not end");
-  const std::size_t root = text.find("<opencv_storage>", prolog_end);
-  if (root == std::string::npos) fail("no <opencv_storage> element after the prolog");
-  const std::size_t last = text.find_last_not_of(" \t\r\n");
-  if (last == std::string::npos || last + 1 < 17 || text.compare(last + 1 - 17, 17, "</opencv_storage>") != 0)
-    fail("the file does not end with </opencv_storage>");
-  bool open = false;
-  for (std::size_t i = prolog_end + 2; i < text.size(); ++i) {
-    if (text[i] == '<') {
-      if (open) fail("a '<' inside a tag at byte " + std::to_string(i));
-      open = true;
-    } else if (text[i] == '>') {
-      open = false;
-    } else if (text[i] == '\0') {
-      fail("a NUL byte at " + std::to_string(i));
-    }
-  }
-}
-
 cv::FileStorage OpenForReading(const std::filesystem::path& path) {
   const std::string file = path.string();
   const std::string text = ReadTextFile(path);
-  CheckXmlShape(text, file);
+  CheckFileStorageXmlShape(text, file);
+  CheckFileStorageYamlShape(text, file);
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);

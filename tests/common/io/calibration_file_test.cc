@@ -366,6 +366,49 @@ TEST(CalibrationFileTest, SyntaxErrorCarriesItsLine) {
   EXPECT_EQ(message.rfind(path.string() + ":5: FileStorage syntax error: ", 0), 0u) << message;
 }
 
+// OpenCV 4.6's YAMLParser::parse never returns on text after the top-level map whose byte 3 further on is a lone
+// '-' (found by fuzzing, docs/fuzzing.md): such text is refused before OpenCV sees it, with its line. If the
+// check missed one of these, this test would hang (ctest's timeout), not pass.
+TEST(CalibrationFileTest, YamlTextAfterTheTopLevelMapIsRefusedBeforeOpenCv) {
+  const struct {
+    const char* name;
+    std::string text;
+    std::string expect;
+  } refused[] = {
+      {"dedent.yaml", "%YAML:1.0\n      image_width: 1919\n   at=-\n", ":3: malformed FileStorage YAML: a line "
+       "starting left of the top-level map's first key (column 7) ends the map"},
+      {"after-end.yaml", "%YAML:1.0\n---\nimage_width: 1\n...-\n", ":4: malformed FileStorage YAML: a line"},
+      {"second.yaml", "%YAML:1.0\n  image_width: 1\n---\n  -x\n",
+       ":4: malformed FileStorage YAML: text after the end of the top-level map"},
+      {"nul.yaml", std::string("%YAML:1.0\nimage_width: \0\x0f,1\n", 28), ":2: malformed FileStorage YAML: a NUL byte"},
+      {"sequence.yaml", "%YAML:1.0\n---\n- 1\n-2\n", ":3: malformed FileStorage YAML: the top level is a sequence"},
+      {"high-byte-key.yaml", "%YAML:1.0\n---\xe1image_width: 0\n...-\n", ":3: malformed FileStorage YAML: a line"},
+      {"xml-after-marker.yaml", "%YAML:1.0\n---\n<?xml a: 1\n...-\n", ":4: malformed FileStorage YAML: a line"},
+      {"empty-document.yaml", "%YAML:1.0\n---\n# a comment\n...-\n", ":4: malformed FileStorage YAML: the document ends"},
+      {"flow.yaml", "%YAML:1.0\n---\n{ a: 1 }\n", ":3: malformed FileStorage YAML: the top level is a flow collection"},
+      {"tab.yaml", "%YAML:1.0\nimage_width: 1\n\t-\n", ":3: malformed FileStorage YAML: a tab in the indentation"},
+  };
+  for (const auto& c : refused) {
+    const std::filesystem::path path = WriteText(c.name, c.text);
+    const std::string message = ErrorOf([&] { ReadCalibrationFile(path); });
+    EXPECT_EQ(message.rfind(path.string() + c.expect, 0), 0u) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
+  // What may stand after the map: a `...` line, comments and blank lines (CRLF too); an indented map. (A `---` in
+  // the map's own column is a key to OpenCV, which refuses it: "Key may not start with '-'".)
+  const std::string text = OneCameraText();
+  for (const std::string& tail : {std::string("...\n"), std::string("...\n# end\n\n"), std::string("... # x\r\n")}) {
+    const std::filesystem::path path = WriteText("tail.yaml", text + tail);
+    EXPECT_EQ(ReadCalibrationFile(path).cameras.size(), 1u) << tail;
+  }
+  std::string indented = "%YAML:1.0\n";
+  for (std::size_t b = text.find('\n', text.find("---")) + 1, e; b < text.size(); b = e + 1) {
+    e = text.find('\n', b);
+    indented += "  " + text.substr(b, e - b) + "\n";
+  }
+  EXPECT_EQ(ReadCalibrationFile(WriteText("indented.yaml", indented)).cameras.size(), 1u) << indented;
+}
+
 TEST(CalibrationFileTest, WriterRefusesInvalidCalibrations) {
   SCOPED_TRACE("seed " + std::to_string(testing::TestSeed()) + " (rerun with LIGHTCAP_TEST_SEED)");
   std::mt19937_64 rng = testing::TestRng();
