@@ -19,7 +19,7 @@ set(calib_sources calib/calibration_data.cc calib/pose_manifold.cc calib/bundle_
                   calib/calibration_report.cc)
 set(register_sources register/rig_registration.cc register/rig_geometry.cc register/rig_costs.cc
                      register/marker_log.cc register/probe_registration.cc register/hand_eye.cc
-                     register/still_window.cc)
+                     register/still_window.cc register/sphere_centroid.cc)
 set(report_sources report/plot.cc)
 list(APPEND report_sources report/floor_illuminance.cc report/report_inputs.cc report/report_plots.cc
                            report/light_report.cc)

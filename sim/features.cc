@@ -147,8 +147,9 @@ void AddMarkerFrames(const Scenario& s, const GeneratedStudio& g, const session:
       const std::optional<MarkerObservation> obs =
           ObserveMarker(cam.intrinsics, *cam.T_world_cam, T_world_rig * marker.position_rig_m, marker.diameter_m);
       if (!obs || Bernoulli(dropout, s.noise.marker_dropout)) continue;
-      const Eigen::Vector2d noisy(obs->centre_px.x() + s.noise.marker_px * noise.Normal(),
-                                  obs->centre_px.y() + s.noise.marker_px * noise.Normal());
+      // What a detector measures: the silhouette's centroid, not the centre's projection.
+      const Eigen::Vector2d noisy(obs->centroid_px.x() + s.noise.marker_px * noise.Normal(),
+                                  obs->centroid_px.y() + s.noise.marker_px * noise.Normal());
       detections.push_back({&marker, noisy, obs->area_px});
     }
     // A detector reports blobs in raster order, not in the rig's order.

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "common/camera/camera_model.h"
+#include "common/camera/sphere_image.h"
 
 namespace lightcap::sim {
 namespace {
@@ -55,7 +56,11 @@ std::optional<MarkerObservation> ObserveMarker(const CameraIntrinsics& camera, c
   if (!uv) return std::nullopt;
   const double radius_px = camera.params[0] * 0.5 * diameter_m / p_cam.z();
   if (!InsideImage(camera, *uv, radius_px)) return std::nullopt;
-  return MarkerObservation{*uv, std::numbers::pi * radius_px * radius_px};
+  // 128 outline points: the polygon's centroid is off the curve's by O(1/n²) of the radius, ~2e-5 px for a 20 px
+  // marker (tests/common/camera/sphere_image_test.cc), far below any detector's σ.
+  const std::optional<SphereImage> image = ProjectSphere(camera, p_cam, 0.5 * diameter_m, 128);
+  if (!image) return std::nullopt;
+  return MarkerObservation{*uv, image->centroid_px, std::numbers::pi * radius_px * radius_px};
 }
 
 double LampBrightness(const Rigid3d& T_world_probe, const session::TruthLamp& lamp, double radiometric_alpha,

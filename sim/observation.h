@@ -26,11 +26,14 @@ std::optional<std::vector<Eigen::Vector2d>> ObservePattern(const CameraIntrinsic
                                                            const CalibrationPattern& pattern,
                                                            const Rigid3d& T_world_pattern, double max_view_angle_rad);
 
-// A marker sphere (centre p_world, diameter_m) in a camera: the projection of its centre and the area of its
-// image approximated as a disc of radius fx·(diameter/2)/depth (pixels²). nullopt when the centre does not
-// project, or the disc does not fit inside the image.
+// A marker sphere (centre p_world, diameter_m) in a camera: the projection of its centre, the area centroid of its
+// silhouette (what a marker detector measures, common/camera/sphere_image.h: outwards of the centre by up to
+// ~0.2 px near the image's edge for 4 cm markers at 1–2 m) and the area of its image approximated as a disc of
+// radius fx·(diameter/2)/depth (pixels²). nullopt when the centre or the silhouette does not project, or the disc
+// does not fit inside the image.
 struct MarkerObservation {
   Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
+  Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();
   double area_px = 0.0;
 };
 std::optional<MarkerObservation> ObserveMarker(const CameraIntrinsics& camera, const Rigid3d& T_world_cam,

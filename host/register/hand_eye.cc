@@ -438,11 +438,16 @@ HandEyeResult SolveHandEye(const HandEyeInput& in, const HandEyeOptions& options
     if (!result.stations[s].used) continue;
     const HandEyeStationInput& st = in.stations[s];
     rigs[s] = calib::ToPoseBlock(rig_estimates[s].T_world_rig);
-    for (const reg::AssignedObservation& a : rig_estimates[s].used) {
+    const reg::RigPoseEstimate& e = rig_estimates[s];
+    for (std::size_t k = 0; k < e.used.size(); ++k) {
+      const reg::AssignedObservation& a = e.used[k];
       const reg::MarkerObservation& o = st.markers[static_cast<std::size_t>(a.observation)];
       const std::size_t c = static_cast<std::size_t>(o.camera);
+      // The unit measured the sphere's silhouette centroid; the cost projects the centre: observed − δ
+      // (host/register/sphere_centroid.h, δ at the station's registered pose).
+      const Eigen::Vector2d centre_px = o.uv_px - e.sphere_offset_px[k];
       marker_blocks.push_back(
-          problem.AddResidualBlock(WitnessCost(in.witnesses[c].intrinsics.model, o.uv_px, o.sigma_px,
+          problem.AddResidualBlock(WitnessCost(in.witnesses[c].intrinsics.model, centre_px, o.sigma_px,
                                                in.rig.markers[static_cast<std::size_t>(a.marker)].position_rig_m),
                                    loss, cam_params[c].data(), cam_poses[c].data(), rigs[s].data()));
       cameras_used.insert(o.camera);

@@ -24,6 +24,7 @@
 #include "host/calib/reprojection_cost.h"
 #include "host/register/rig_costs.h"
 #include "host/register/rig_geometry.h"
+#include "host/register/sphere_centroid.h"
 #include "host/register/still_window.h"
 
 namespace lightcap::reg {
@@ -430,7 +431,10 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
   std::vector<Eigen::Vector3d> src, dst;
   for (int m = 0; m < num_markers; ++m) {
     if (preps_of_marker[m].empty()) continue;
-    for (int round = 0; round < 2; ++round) {
+    // Each round rejects the outliers of the one camera that misses the point most, then triangulates again: a
+    // camera whose detections are off (a merged or occluded blob) pulls the point, and the other cameras' detections
+    // would miss it with it.
+    for (int round = 0; round < 8; ++round) {
       // Per camera: its detections of the marker (one track, still), their mean ray and collapsed observation.
       std::map<int, std::vector<int>> preps_of_cam;
       for (int pi : preps_of_marker[m])
@@ -447,25 +451,29 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
       Eigen::Vector3d X;
       if (preps_of_cam.size() < 2 || !IntersectRays(os, ds, &X)) break;
       RefinePoint(collapsed, cams, blocks.pose, &X);
-      // Detections whose ray misses the marker by more than outlier_sigma σ (in the image).
-      bool any = false;
+      // Detections whose ray misses the marker by more than outlier_sigma σ (in the image), of the worst camera.
+      std::map<int, double> miss_of_prep;
+      int worst_cam = -1;
+      double worst = options.outlier_sigma;
       for (const auto& [cam, pis] : preps_of_cam) {
         const auto uv = Project(cams[cam].intrinsics, cams[cam].T_world_cam.Inverse() * X);
         for (int pi : pis) {
           const MarkerObservation& o = obs[preps[pi].obs];
           const double k = uv ? (*uv - o.uv_px).norm() / o.sigma_px : std::numeric_limits<double>::infinity();
-          if (k > options.outlier_sigma) {
-            char buf[48];
-            std::snprintf(buf, sizeof(buf), "outlier %.1fσ", std::min(k, 1e6));
-            e.rejected.push_back({preps[pi].obs, buf});
-            preps[pi].rejected = true;
-            any = true;
-          }
+          miss_of_prep[pi] = k;
+          if (k > worst) worst = k, worst_cam = cam;
         }
       }
       e.marker_world[m] = X;
       e.marker_found[m] = true;
-      if (!any) break;
+      if (worst_cam < 0) break;
+      for (int pi : preps_of_cam[worst_cam]) {
+        if (miss_of_prep[pi] <= options.outlier_sigma) continue;
+        char buf[48];
+        std::snprintf(buf, sizeof(buf), "outlier %.1fσ", std::min(miss_of_prep[pi], 1e6));
+        e.rejected.push_back({preps[pi].obs, buf});
+        preps[pi].rejected = true;
+      }
     }
     if (e.marker_found[m]) {
       src.push_back(rig.markers[m].position_rig_m);
@@ -655,8 +663,11 @@ bool RegistrationOptions::Check(std::string* why) const {
   return true;
 }
 
-RigPoseEstimate EstimateRigPose(const Rig& rig, const std::vector<WitnessCamera>& cams,
-                                const std::vector<MarkerObservation>& obs, const RegistrationOptions& options) {
+namespace {
+
+// Steps 1–6 with every observation taken as the projection of its marker's centre.
+RigPoseEstimate EstimateOnCentres(const Rig& rig, const std::vector<WitnessCamera>& cams,
+                                  const std::vector<MarkerObservation>& obs, const RegistrationOptions& options) {
   RigPoseEstimate failed;
   failed.marker_world.assign(rig.markers.size(), Eigen::Vector3d::Zero());
   failed.marker_found.assign(rig.markers.size(), false);
@@ -743,6 +754,28 @@ RigPoseEstimate EstimateRigPose(const Rig& rig, const std::vector<WitnessCamera>
     }
   }
   return main.estimate;
+}
+
+}  // namespace
+
+RigPoseEstimate EstimateRigPose(const Rig& rig, const std::vector<WitnessCamera>& cams,
+                                const std::vector<MarkerObservation>& obs, const RegistrationOptions& options) {
+  RigPoseEstimate e = EstimateOnCentres(rig, cams, obs, options);
+  e.sphere_offset_px.assign(e.used.size(), Eigen::Vector2d::Zero());
+  // The sphere model: the offsets at the first pose are off by a fraction of themselves (the pose moved by them);
+  // the second pass takes the remainder to second order, like CorrectCircleCentroids.
+  for (int pass = 0; pass < 2 && e.ok && options.sphere_model; ++pass) {
+    std::vector<Eigen::Vector2d> offset_of_obs;
+    const std::vector<MarkerObservation> corrected = CorrectSphereCentroids(rig, cams, obs, e, &offset_of_obs);
+    RigPoseEstimate next = EstimateOnCentres(rig, cams, corrected, options);
+    if (!next.ok) break;  // keep the pose of the centres (a failure here would be the model's, not the data's)
+    next.sphere_offset_px.clear();
+    for (const AssignedObservation& a : next.used) {
+      next.sphere_offset_px.push_back(offset_of_obs[static_cast<std::size_t>(a.observation)]);
+    }
+    e = std::move(next);
+  }
+  return e;
 }
 
 }  // namespace lightcap::reg

@@ -71,6 +71,9 @@ struct RegistrationOptions {
   double outlier_sigma = 5.0;
   // σ of a centroid whose unit does not state one (pixels).
   double default_sigma_px = 0.3;
+  // Read every observation as its marker sphere's silhouette centroid (docs/registration.md "Sphere model"); false:
+  // as the projection of the sphere's centre (what registration assumed before; kept to measure the model).
+  bool sphere_model = true;
   // True when every field is finite and positive; else *why (if not null) names the field.
   bool Check(std::string* why) const;
 };
@@ -92,8 +95,11 @@ struct RigPoseEstimate {
   double rms_px = 0;    // RMS of the used observations' reprojection errors (pixels)
   double motion_m = 0;  // rig motion over the window: largest per-camera centroid drift scaled to metres
   std::vector<AssignedObservation> used;
-  // Per entry of `used`: reprojection error at T_world_rig, projected − observed (pixels).
+  // Per entry of `used`: reprojection error at T_world_rig, predicted silhouette centroid − observed (pixels).
   std::vector<Eigen::Vector2d> residual_px;
+  // Per entry of `used`: the sphere model's offset δ = silhouette centroid − projected centre at T_world_rig
+  // (host/register/sphere_centroid.h), pixels; observed − δ is what the centre's projection was fitted to.
+  std::vector<Eigen::Vector2d> sphere_offset_px;
   std::vector<std::pair<int, std::string>> rejected;  // (input observation, reason: "ghost", "outlier 7.1σ", ...)
   // Per rig marker: its triangulated world position (metres) and whether it was found. Unfound markers hold
   // T_world_rig · position_rig (never NaN).
@@ -133,8 +139,11 @@ std::vector<MarkerObservation> ReadMarkerObservations(const session::SessionPath
                                                       const std::vector<WitnessCamera>& cameras, int64_t begin_ns,
                                                       int64_t end_ns);
 
-// The rig pose from the observations of one capture window (docs/registration.md "Method", steps 1–6). Never
-// throws for bad data: failures are `ok = false` with the problem. Options that fail Check give a failed estimate.
+// The rig pose from the observations of one capture window (docs/registration.md "Method", steps 1–7), each
+// observation read as the silhouette centroid of its marker's sphere (the rig's diameter_m; "Sphere model": the
+// pose is estimated on the centres' projections, then twice more with the observations corrected by the sphere's
+// offset at the previous pose). Never throws for bad data: failures are `ok = false` with the problem. Options that
+// fail Check give a failed estimate.
 RigPoseEstimate EstimateRigPose(const Rig& rig, const std::vector<WitnessCamera>& cams,
                                 const std::vector<MarkerObservation>& obs, const RegistrationOptions& options);
 

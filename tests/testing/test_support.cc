@@ -45,7 +45,11 @@ uint64_t TestSeed() {
     return std::strtoull(env, nullptr, 10);
   }
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string name = info == nullptr ? "no-test" : std::string(info->test_suite_name()) + "." + info->name();
+  const auto* suite = ::testing::UnitTest::GetInstance()->current_test_suite();
+  // In a suite's SetUpTestSuite there is no test yet: the suite's name and this process's id.
+  std::string name = info != nullptr    ? std::string(info->test_suite_name()) + "." + info->name()
+                     : suite != nullptr ? std::string(suite->name()) + "-" + std::to_string(::getpid())
+                                        : "no-test-" + std::to_string(::getpid());
   // FNV-1a: stable across compilers and runs (std::hash is not).
   uint64_t h = 1469598103934665603ull;
   for (unsigned char c : name) {
@@ -60,7 +64,11 @@ std::mt19937_64 TestRng() { return std::mt19937_64(TestSeed()); }
 
 std::filesystem::path ScratchDir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string name = info == nullptr ? "no-test" : std::string(info->test_suite_name()) + "." + info->name();
+  const auto* suite = ::testing::UnitTest::GetInstance()->current_test_suite();
+  // In a suite's SetUpTestSuite there is no test yet: the suite's name and this process's id.
+  std::string name = info != nullptr    ? std::string(info->test_suite_name()) + "." + info->name()
+                     : suite != nullptr ? std::string(suite->name()) + "-" + std::to_string(::getpid())
+                                        : "no-test-" + std::to_string(::getpid());
   for (char& c : name) {
     if (c == '/') c = '_';
   }

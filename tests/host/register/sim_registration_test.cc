@@ -72,6 +72,48 @@ void CheckTrueWitnesses(double marker_px, const std::vector<uint64_t>& seeds) {
 TEST(SimulatedRegistration, TrueWitnessesAtMarkerNoise03px) { CheckTrueWitnesses(0.3, {1, 2, 3}); }
 TEST(SimulatedRegistration, TrueWitnessesAtMarkerNoise01px) { CheckTrueWitnesses(0.1, {4, 5}); }
 
+// The sphere model (docs/registration.md "Sphere model"): the simulator's features are the markers' silhouette
+// centroids (sim/observation.h), outwards of the centres' projections by up to ~0.2 px. At 0.02 px of centroid
+// noise that offset is many σ: read as centres (sphere_model off) the poses are biased and Σχ² of the pose errors
+// over the probes leaves its band far above; with the model Σχ² is in the central 99.8 % of χ²(6·probes) and the
+// marker residuals' Σ(r/σ)² in that of χ²(2n − 6) summed (white residuals), as with exact centres.
+TEST(SimulatedRegistration, SphereModelMakesSilhouetteCentroidsConsistent) {
+  SimSession s = MakeSimSession(6, 0.02, "sphere");
+  double chi2_pose[2] = {0, 0}, chi2_residual[2] = {0, 0}, dof_residual[2] = {0, 0}, max_offset = 0;
+  int n = 0;
+  for (const bool model : {true, false}) {
+    RegistrationOptions options;
+    options.sphere_model = model;
+    for (const session::ProbeCapture& c : s.captures.captures) {
+      const std::vector<MarkerObservation> obs = s.log.Window(c.capture_timestamp_ns, options.window_s);
+      const RigPoseEstimate e = EstimateRigPose(*s.studio.rig, s.true_cams, obs, options);
+      ASSERT_TRUE(e.ok) << "probe " << c.probe_index << ": " << e.problem;
+      const Eigen::Matrix<double, 6, 1> err = PoseError(e.T_world_rig, s.truth.probes[c.probe_index].T_world_rig);
+      chi2_pose[model ? 0 : 1] += err.dot(e.covariance.ldlt().solve(err));
+      for (std::size_t k = 0; k < e.used.size(); ++k) {
+        chi2_residual[model ? 0 : 1] += (e.residual_px[k] / obs[e.used[k].observation].sigma_px).squaredNorm();
+        if (model) max_offset = std::max(max_offset, e.sphere_offset_px[k].norm());
+      }
+      dof_residual[model ? 0 : 1] += 2.0 * e.used.size() - 6.0;
+      n += model ? 1 : 0;
+    }
+  }
+  double lo, hi, rlo, rhi;
+  Chi2Band(6.0 * n, 3.09, &lo, &hi);
+  Chi2Band(dof_residual[0], 3.09, &rlo, &rhi);
+  std::printf("%d probes, largest sphere offset %.3f px; pose Σχ² with the model %.1f, without %.1f (band [%.1f, %.1f]);"
+              " residual χ²/dof with %.3f, without %.3f\n",
+              n, max_offset, chi2_pose[0], chi2_pose[1], lo, hi, chi2_residual[0] / dof_residual[0],
+              chi2_residual[1] / dof_residual[1]);
+  EXPECT_GT(max_offset, 0.05);  // the offsets are real at this scale: 2.5 σ and more
+  EXPECT_GT(chi2_pose[0], lo);
+  EXPECT_LT(chi2_pose[0], hi);
+  EXPECT_GT(chi2_residual[0], rlo);
+  EXPECT_LT(chi2_residual[0], rhi);
+  EXPECT_GT(chi2_pose[1], hi) << "without the sphere model the centroid offsets should bias the poses";
+  std::filesystem::remove_all(s.dir);
+}
+
 // End to end: the witnesses as `lightcap calibrate` writes them (calibration.yaml with pose_sigma and
 // intrinsics_sigma), the probes registered with them. The scenario's studio.yaml T_rig_cam is a nominal value off the
 // truth (rig_nominal_error, for the hand-eye step), so the probe camera is composed here with the true T_rig_cam (σ 0):
