@@ -10,10 +10,12 @@
 #include "common/base/error.h"
 #include "common/net/curve.h"
 #include "edge/config/edge_config.h"
+#include "edge/daemon/linked_sources.h"
 #include "edge/daemon/processor_factory.h"
 #include "edge/daemon/unit.h"
 #include "edge/source/frame_source.h"
 #include "edge/source/libcamera_source.h"
+#include "edge/source/source_registry.h"
 
 namespace {
 
@@ -33,6 +35,10 @@ int RunConfig(const std::string& path) {
   const EdgeConfig config = LoadEdgeConfig(path);  // InputError → one line, exit 2
   std::optional<CurveKeys> keys;
   if (config.curve) keys = LoadCurveKeys(*config.curve);
+  RegisterLinkedFrameSources();
+  if (!HasSourceKind(config.source.kind)) {
+    throw lightcap::InputError(config.file + ": " + UnavailableSourceKindMessage(config.source.kind));
+  }
   std::string why;
   std::unique_ptr<FrameProcessor> processor = MakeFrameProcessor(config, &why);
   if (!processor) throw lightcap::InputError(why);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "edge/source/source_registry.h"
 #include "edge/source/sources.h"
 
 namespace lightcap::edge {
@@ -45,14 +46,6 @@ ExposureRequest FrameSource::CurrentExposure() {
   return current_exposure_;
 }
 
-bool HasSyntheticSource() {
-#ifdef LIGHTCAP_EDGE_SYNTHETIC
-  return true;
-#else
-  return false;
-#endif
-}
-
 std::unique_ptr<FrameSource> OpenFrameSource(const SourceConfig& config, std::string* why) {
   switch (config.kind) {
     case SourceKind::kLibcamera:
@@ -64,15 +57,10 @@ std::unique_ptr<FrameSource> OpenFrameSource(const SourceConfig& config, std::st
     case SourceKind::kPattern:
       return MakePatternSource(config);
     case SourceKind::kSynthetic:
-#ifdef LIGHTCAP_EDGE_SYNTHETIC
-      return config.level == SourceLevel::kFeatures ? MakeSyntheticFeaturesSource(config, why)
-                                                    : MakeSyntheticSource(config, why);
-#else
-      *why = "source kind 'synthetic' is not in this build (it needs LIGHTCAP_BUILD_SIM=ON, a native build)";
-      return nullptr;
-#endif
+      break;  // not the edge's own: registered by the simulator's library, if linked (source_registry.h)
   }
-  *why = "unknown source kind";
+  if (FrameSourceFactory factory = RegisteredFrameSource(config.kind)) return factory(config, why);
+  *why = UnavailableSourceKindMessage(config.kind);
   return nullptr;
 }
 

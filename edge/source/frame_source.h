@@ -1,6 +1,7 @@
 // The frame-source interface of the edge (libcamera's frame-generator idea): one way to get frames, whatever
-// delivers them — the camera through libcamera, a V4L2 device through OpenCV, a replayed folder/video, a rendered
-// simulator scenario, or an in-memory test pattern. docs/edge.md "Frame sources".
+// delivers them — the camera through libcamera, a V4L2 device through OpenCV, a replayed folder/video, an in-memory
+// test pattern, or (registered from outside edge/, source_registry.h) a rendered simulator scenario.
+// docs/edge.md "Frame sources".
 //
 //   std::string why;
 //   std::unique_ptr<FrameSource> source = OpenFrameSource(config, &why);   // nullptr + why on failure
@@ -111,12 +112,10 @@ class FrameSource {
   ExposureRequest current_exposure_;
 };
 
-// Creates the source a config asks for (not yet started); nullptr + *why when the kind is not built in (synthetic
-// without LIGHTCAP_BUILD_SIM) or a parameter is unusable.
+// Creates the source a config asks for (not yet started): a built-in kind, or the factory registered for the kind
+// (edge/source/source_registry.h: synthetic, the simulator's). nullptr + *why when nobody registered the kind (one
+// line naming source.kind and the kinds this build has) or a parameter is unusable.
 [[nodiscard]] std::unique_ptr<FrameSource> OpenFrameSource(const SourceConfig& config, std::string* why);
-
-// True when this build has the synthetic source (LIGHTCAP_BUILD_SIM=ON; never in the edge-only/aarch64 build).
-bool HasSyntheticSource();
 
 // --- shared by the sources ---
 // Copies a BGR image (CV_8UC3 data, `stride` bytes per row) into *frame as `format`: the 4:2:0 formats with the

@@ -1,4 +1,4 @@
-// The concrete frame sources behind OpenFrameSource() (frame_source.h); each lives in its own .cc file.
+// The edge's built-in frame sources behind OpenFrameSource() (frame_source.h); each lives in its own .cc file.
 #pragma once
 
 #include <memory>
@@ -15,9 +15,6 @@ std::unique_ptr<FrameSource> MakeV4l2Source(const SourceConfig& config);
 std::unique_ptr<FrameSource> MakeReplaySource(const SourceConfig& config);
 // pattern_source.cc: an in-memory moving test pattern (a bright disc on a gradient), paced at fps.
 std::unique_ptr<FrameSource> MakePatternSource(const SourceConfig& config);
-// synthetic_source.cc (LIGHTCAP_BUILD_SIM only): one witness camera of a simulator scenario, rendered.
-std::unique_ptr<FrameSource> MakeSyntheticSource(const SourceConfig& config, std::string* why);
-// synthetic_features_source.cc (LIGHTCAP_BUILD_SIM only): one unit's FeatureFrames of a simulated scenario, paced.
-std::unique_ptr<FrameSource> MakeSyntheticFeaturesSource(const SourceConfig& config, std::string* why);
+// (synthetic: not here, the simulator's library registers it, edge/source/source_registry.h.)
 
 }  // namespace lightcap::edge

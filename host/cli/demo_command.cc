@@ -139,7 +139,8 @@ int Demo(const DemoArgs& a) {
   options.write_log = false;
   const sim::SimulationSummary summary = sim::WriteSession(scenario, options, session);
   // Every unit's source loads the scenario and simulates its features once at its start
-  // (edge/source/synthetic_features_source.cc): what that takes here, and on C cores N units are up after ≈ N·that/C.
+  // (sim/edge_sources/synthetic_features_source.cc): what that takes here; on C cores N units are up after
+  // ≈ N·that/C.
   const auto t_sim = std::chrono::steady_clock::now();
   {
     const sim::GeneratedStudio g = sim::GenerateStudio(sim::LoadScenario(scenario_file));

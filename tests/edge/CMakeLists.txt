@@ -2,14 +2,16 @@
 # edge/detect: synthetic discs drawn in code (run under qemu in the aarch64 build); with the simulator, frames
 # rendered from the default scenario.
 lightcap_add_test(edge_detect_test SOURCES detect_test.cc detect_synthetic.cc DEPS lightcap::edge opencv_imgproc)
+# The frame-source registry with nothing registered, as in the edge-only/aarch64 build (runs under qemu there).
+lightcap_add_test(edge_source_registry_test SOURCES source_registry_test.cc DEPS lightcap::edge)
 if(LIGHTCAP_BUILD_SIM AND TARGET lightcap_sim)
   lightcap_add_test(edge_detect_sim_test SOURCES detect_sim_test.cc DEPS lightcap::edge lightcap::sim)
   lightcap_add_test(edge_detect_siting_test SOURCES detect_siting_test.cc rendered_markers.cc
                     DEPS lightcap::edge lightcap::sim)
 endif()
 # The daemon and its delivery protocol (real processes over tcp://127.0.0.1, tests/edge/edge_process.h): the test
-# receiver, the streaming/kill/restart/CURVE/control tests and the config tests. The synthetic-source case skips
-# itself without LIGHTCAP_BUILD_SIM; the others run under qemu in the aarch64 build.
+# receiver, the streaming/kill/restart/CURVE/control tests and the config tests. Without LIGHTCAP_BUILD_SIM the
+# synthetic-source case checks that the unit refuses the kind instead; the others run under qemu in the aarch64 build.
 add_executable(lightcap-test-receiver test_receiver.cc)
 lightcap_target_defaults(lightcap-test-receiver)
 target_link_libraries(lightcap-test-receiver PRIVATE lightcap::common lightcap::net cppzmq)

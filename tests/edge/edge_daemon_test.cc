@@ -298,8 +298,23 @@ TEST_F(EdgeDaemonTest, ReplaysAnImageFolderInPlaintextDevelopmentMode) {
   EXPECT_EQ(runs[0].hellos.front()->hello().source_kind(), "files");
 }
 
+#ifndef LIGHTCAP_TEST_HAS_SIM
+// An edge-only lightcap-edge (LIGHTCAP_BUILD_SIM=OFF: the aarch64 build, a unit) does not contain the simulator's
+// synthetic source: an edge.yaml asking for it stops the unit with one line naming the field and the kinds it has.
+TEST_F(EdgeDaemonTest, SyntheticSourceIsRefusedWithOneLineWithoutTheSimulator) {
+  std::string endpoint;
+  auto receiver = StartReceiver(dir_, {}, &endpoint);
+  ASSERT_FALSE(endpoint.empty());
+  const auto config = WriteEdgeConfig(dir_, endpoint, "  kind: synthetic\n  scenario: s.yaml\n  camera: w0\n",
+                                      CurveYaml());
+  EXPECT_EQ(RunToEnd(config, receiver.get()), 2) << edge_output_;
+  EXPECT_NE(edge_output_.find(config.string() + ": source.kind: 'synthetic' is not in this build (this build has: "
+                              "libcamera, v4l2, files, pattern)"),
+            std::string::npos)
+      << edge_output_;
+}
+#else
 TEST_F(EdgeDaemonTest, SyntheticSourceStreamsRenderedFramesOfAScenarioCamera) {
-  if (!HasSyntheticSource()) GTEST_SKIP() << "the synthetic source needs LIGHTCAP_BUILD_SIM (native builds only)";
   std::string endpoint;
   auto receiver = StartReceiver(dir_, {}, &endpoint);
   ASSERT_FALSE(endpoint.empty());
@@ -320,7 +335,6 @@ TEST_F(EdgeDaemonTest, SyntheticSourceStreamsRenderedFramesOfAScenarioCamera) {
   EXPECT_EQ(runs[0].hellos.front()->hello().source_kind(), "synthetic");
 }
 
-#ifdef LIGHTCAP_TEST_HAS_SIM
 // The daemon with the real detector (processor: detector) on rendered frames of the probing phase: the rig's
 // markers arrive as MarkerDetections with the studio's colour class names.
 TEST_F(EdgeDaemonTest, DetectorProcessorFindsTheRigMarkersInRenderedFrames) {

@@ -165,7 +165,6 @@ TEST(EdgeConfigSyntheticFeatures, RefusesFieldsOfTheOtherLevelAndADetector) {
 class SyntheticFeaturesTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!HasSyntheticSource()) GTEST_SKIP() << "the synthetic source needs LIGHTCAP_BUILD_SIM";
     setenv("LIBCAMERA_LOG_LEVELS", "*:ERROR", 1);
     dir_ = lightcap::testing::ScratchDir();
     WriteKeypair(dir_, "host");

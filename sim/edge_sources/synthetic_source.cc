@@ -1,5 +1,6 @@
-// The synthetic source: renders the frames one witness camera of a simulator scenario sees (LIGHTCAP_BUILD_SIM
-// builds only; the edge-only and aarch64 builds leave this file out, docs/edge.md "Frame sources").
+// The synthetic source, level images: renders the frames one witness camera of a simulator scenario sees
+// (lightcap::sim_edge_sources, registered into the edge as kind synthetic by sim/edge_sources/edge_sources.h;
+// docs/edge.md "Frame sources").
 //
 // Frame n shows the scene at the scenario's true time FrameTime(start_frame + n): during the calibration phase
 // the pattern of the latest view shown, during the probing phase the rig's markers at RigPoseAt, during the
@@ -10,7 +11,8 @@
 
 #include "common/base/error.h"
 #include "common/wire/envelope.h"
-#include "edge/source/sources.h"
+#include "edge/source/frame_source.h"
+#include "sim/edge_sources/edge_sources.h"
 #include "sim/features.h"
 #include "sim/render/pixel_ray_map.h"
 #include "sim/render/srgb.h"
@@ -18,8 +20,17 @@
 #include "sim/scenario.h"
 #include "sim/studio_generator.h"
 
-namespace lightcap::edge {
+namespace lightcap::sim {
 namespace {
+
+using edge::BgrToFrame;
+using edge::ExposureRequest;
+using edge::Frame;
+using edge::FrameSource;
+using edge::PaceFrame;
+using edge::SourceConfig;
+using edge::SourceInfo;
+using edge::SourceStatus;
 
 // Linear RGB of a marker colour class: its rgb_linear, else the middle of its hue range at S 0.9, V 0.8.
 Eigen::Vector3d ClassRgbLinear(const MarkerColorClass& c) {
@@ -129,7 +140,7 @@ class SyntheticSource final : public FrameSource {
 
 }  // namespace
 
-std::unique_ptr<FrameSource> MakeSyntheticSource(const SourceConfig& config, std::string* why) {
+std::unique_ptr<edge::FrameSource> MakeSyntheticImageSource(const edge::SourceConfig& config, std::string* why) {
   try {
     sim::Scenario scenario = sim::LoadScenario(config.scenario);
     sim::GeneratedStudio generated = sim::GenerateStudio(scenario);
@@ -151,4 +162,4 @@ std::unique_ptr<FrameSource> MakeSyntheticSource(const SourceConfig& config, std
   return nullptr;
 }
 
-}  // namespace lightcap::edge
+}  // namespace lightcap::sim

@@ -1,6 +1,6 @@
 // The features-level synthetic source: the FeatureFrames the simulator makes for one unit of a scenario, handed
-// out on the scenario's timeline, `speed` times faster than the wall clock (LIGHTCAP_BUILD_SIM builds only;
-// docs/edge.md "Frame sources").
+// out on the scenario's timeline, `speed` times faster than the wall clock (lightcap::sim_edge_sources,
+// sim/edge_sources/edge_sources.h; docs/edge.md "Frame sources").
 //
 // Start() runs sim::SimulateFeatures(scenario, GenerateStudio(scenario), kFeatures) once (a second or two for the
 // default studio) and keeps this unit's FeatureFrames only. The frame of scenario time t (the true capture time)
@@ -20,13 +20,20 @@
 #include "common/base/error.h"
 #include "common/session/session_folder.h"
 #include "common/wire/envelope.h"
-#include "edge/source/sources.h"
+#include "edge/source/frame_source.h"
+#include "sim/edge_sources/edge_sources.h"
 #include "sim/features.h"
 #include "sim/scenario.h"
 #include "sim/studio_generator.h"
 
-namespace lightcap::edge {
+namespace lightcap::sim {
 namespace {
+
+using edge::Frame;
+using edge::FrameSource;
+using edge::SourceConfig;
+using edge::SourceInfo;
+using edge::SourceStatus;
 
 class SyntheticFeaturesSource final : public FrameSource {
  public:
@@ -139,7 +146,8 @@ class SyntheticFeaturesSource final : public FrameSource {
 
 }  // namespace
 
-std::unique_ptr<FrameSource> MakeSyntheticFeaturesSource(const SourceConfig& config, std::string* why) {
+std::unique_ptr<edge::FrameSource> MakeSyntheticFeaturesSource(const edge::SourceConfig& config,
+                                                               std::string* why) {
   if (!(config.speed > 0.0) || !std::isfinite(config.speed)) {
     *why = "synthetic source: speed must be > 0";
     return nullptr;
@@ -176,4 +184,4 @@ std::unique_ptr<FrameSource> MakeSyntheticFeaturesSource(const SourceConfig& con
   return nullptr;
 }
 
-}  // namespace lightcap::edge
+}  // namespace lightcap::sim
