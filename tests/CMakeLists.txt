@@ -20,3 +20,8 @@ endif()
 # The layering check as a test too, so that ctest reports it by name.
 add_test(NAME layering.edge_common_sim_never_include_host
          COMMAND "${CMAKE_COMMAND}" -DLIGHTCAP_SOURCE_DIR=${PROJECT_SOURCE_DIR} -P "${PROJECT_SOURCE_DIR}/cmake/check_layering.cmake")
+# ...and the check itself: it fails on a fixture tree of forbidden includes (edge/ → sim/ among them), naming each
+# file, and passes on the real tree (tests/layering/check_layering_test.cmake).
+add_test(NAME layering.forbidden_include_fails_the_check
+         COMMAND "${CMAKE_COMMAND}" -DLIGHTCAP_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -P "${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering_test.cmake")
