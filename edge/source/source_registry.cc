@@ -67,11 +67,12 @@ std::vector<std::string> AvailableSourceKinds() {
 std::string UnavailableSourceKindMessage(SourceKind kind) {
   std::string kinds;
   for (const std::string& k : AvailableSourceKinds()) kinds += (kinds.empty() ? "" : ", ") + k;
-  std::string text = std::string("source.kind: '") + SourceKindName(kind) + "' is not in this build (this build has: " +
-                     kinds + ")";
+  std::string text =
+      std::string("source.kind: '") + SourceKindName(kind) + "' is not in this build (this build has: " + kinds + ")";
   if (kind == SourceKind::kSynthetic) {
-    text += "; 'synthetic' is the simulator's (sim/edge_sources), linked only into native builds with "
-            "LIGHTCAP_BUILD_SIM=ON";
+    text +=
+        "; 'synthetic' is the simulator's (sim/edge_sources), linked only into native builds with "
+        "LIGHTCAP_BUILD_SIM=ON";
   }
   return text;
 }

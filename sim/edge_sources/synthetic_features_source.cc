@@ -146,8 +146,7 @@ class SyntheticFeaturesSource final : public FrameSource {
 
 }  // namespace
 
-std::unique_ptr<edge::FrameSource> MakeSyntheticFeaturesSource(const edge::SourceConfig& config,
-                                                               std::string* why) {
+std::unique_ptr<edge::FrameSource> MakeSyntheticFeaturesSource(const edge::SourceConfig& config, std::string* why) {
   if (!(config.speed > 0.0) || !std::isfinite(config.speed)) {
     *why = "synthetic source: speed must be > 0";
     return nullptr;

@@ -39,8 +39,8 @@ TEST(SourceRegistry, BuiltInKindsCannotBeRegisteredAndANullFactoryIsRefused) {
   for (SourceKind kind : {SourceKind::kLibcamera, SourceKind::kV4l2, SourceKind::kFiles, SourceKind::kPattern}) {
     std::string why;
     EXPECT_FALSE(RegisterFrameSource(kind, &RefusingFactory, &why)) << SourceKindName(kind);
-    EXPECT_EQ(why, std::string("source kind '") + SourceKindName(kind) +
-                       "' is built into the edge and cannot be registered");
+    EXPECT_EQ(
+        why, std::string("source kind '") + SourceKindName(kind) + "' is built into the edge and cannot be registered");
     EXPECT_TRUE(HasSourceKind(kind));
     EXPECT_EQ(RegisteredFrameSource(kind), nullptr);
   }
