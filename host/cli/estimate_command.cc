@@ -27,6 +27,7 @@ struct EstimateArgs {
   LightsInputOptions in;  // blobs, poses, σs
   std::string out;        // default SESSION/out/lights.json
   double gate_sigma = 5.0;
+  double match_angle_deg = 1.0;
   std::string lux;  // E@D[:LIGHT]
 };
 
@@ -79,6 +80,7 @@ int Run(const EstimateArgs& args) {
   options.centroid_sigma_px = args.in.centroid_sigma_px;
   options.brightness_sigma_rel = args.in.brightness_sigma_rel;
   options.gate_sigma = args.gate_sigma;
+  options.first_pass_angle_deg = args.match_angle_deg;
   if (!args.lux.empty()) options.photometric = ParseLux(args.lux);
   lights::LightEstimates e =
       lights::EstimateLights(probe.intrinsics, views.views, blobs, alpha, options);
@@ -95,6 +97,7 @@ int Run(const EstimateArgs& args) {
   meta.centroid_sigma_px = options.centroid_sigma_px;
   meta.brightness_sigma_rel = options.brightness_sigma_rel;
   meta.gate_sigma = options.gate_sigma;
+  meta.match_angle_deg = options.first_pass_angle_deg;
   const std::filesystem::path out =
       args.out.empty() ? paths.OutDir() / lights::kLightsFile : std::filesystem::path(args.out);
   lights::WriteLightsFile(e, meta, out);
@@ -113,11 +116,14 @@ int Run(const EstimateArgs& args) {
                     l.falloff.BeamAngleSigmaRad() * kRadToDeg);
       if (l.intensity_cd) std::printf(", %.6g cd", *l.intensity_cd);
     }
-    std::printf("\n");
+    std::printf("; gate %d rays, miss RMS %.3f deg (max %.3f)\n", l.num_gate_admitted, l.triangulation.rms_deg,
+                l.triangulation.max_miss_deg);
   }
-  std::printf("%zu lights (%d not ok), %zu single-probe blobs, %d of %d blobs matched, %d probes; wrote %s\n",
+  std::printf("%zu lights (%d not ok), %zu single-probe blobs, %d of %d blobs matched, %d probes; gate %.3g sigma, "
+              "systematic floor %.3f deg (first pass %.3g deg); wrote %s\n",
               e.lights.size(), e.NumNotOk(), e.single_probe_lights.size(), e.num_matched_blobs, e.num_blobs,
-              e.num_probes, out.string().c_str());
+              e.num_probes, options.gate_sigma, e.systematic_sigma_rad * kRadToDeg, e.first_pass_angle_deg,
+              out.string().c_str());
   return e.NumNotOk() == 0 ? 0 : 1;
 }
 
@@ -131,6 +137,10 @@ void RegisterEstimateCommand(CLI::App& app, CommandAction* action) {
   cmd->add_option("--out", args->out, "output file (default SESSION/out/lights.json)");
   cmd->add_option("--gate", args->gate_sigma, "matching and outlier gate in sigma (default 5)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--match-angle", args->match_angle_deg,
+                  "matching's first-pass angular floor in degrees: a ray this close to a light always passes its "
+                  "first gate (default 1)")
+      ->check(CLI::Range(0.0, 10.0));
   cmd->add_option("--lux", args->lux, "lux-meter reading E@D[:LIGHT]: E lux at D m on the axis of LIGHT");
   cmd->callback([action, args] { *action = [args] { return Run(*args); }; });
 }

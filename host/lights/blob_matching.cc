@@ -7,6 +7,8 @@
 #include <queue>
 #include <tuple>
 
+#include "host/lights/falloff_fit.h"
+
 namespace lightcap::lights {
 namespace {
 
@@ -16,6 +18,8 @@ struct Context {
   const std::vector<BlobRay>& rays;
   const std::vector<ProbeView>& views;
   const MatchingOptions& options;
+  // The gate of the current pass: the options' triangulation with its systematic floor s (probe_rays.h).
+  TriangulationOptions topt;
   std::vector<std::vector<int>> rays_of_view;
   std::vector<char> taken;
   double min_sin2 = 0.0;
@@ -37,7 +41,8 @@ bool PairPoint(Context& c, const BlobRay& a, const BlobRay& b, Eigen::Vector3d* 
   const double t = (dw_b - cos_ab * dw_a) / sin2;  // along b
   if (s < c.options.triangulation.min_distance_m || t < c.options.triangulation.min_distance_m) return false;
   *x = 0.5 * (a.origin + s * a.direction + b.origin + t * b.direction);
-  return WithinGateBound(a, *x, c.options.triangulation.gate_sigma) && WithinGateBound(b, *x, c.options.triangulation.gate_sigma);
+  const double k = c.topt.gate_sigma, floor = c.topt.systematic_sigma_rad;
+  return WithinGateBound(a, *x, k, floor) && WithinGateBound(b, *x, k, floor);
 }
 
 struct Hypothesis {
@@ -97,8 +102,8 @@ Hypothesis ScoreSeed(Context& c, int seed, const std::vector<Partner>& all) {
       if (c.stamp[r.view] == c.stamp_id) continue;
       Eigen::Vector2d res;
       if (!AngularResidual(r, cand.x, &res)) continue;
-      const double bound =
-          c.options.triangulation.gate_sigma * (r.sigma_fixed_rad + r.sigma_translation_m / (cand.x - r.origin).norm());
+      const double bound = c.topt.gate_sigma * (r.sigma_fixed_rad + c.topt.systematic_sigma_rad +
+                                                r.sigma_translation_m / (cand.x - r.origin).norm());
       const double q = res.squaredNorm() / (bound * bound);
       if (q > 1.0) continue;
       c.stamp[r.view] = c.stamp_id;
@@ -113,14 +118,14 @@ Hypothesis ScoreSeed(Context& c, int seed, const std::vector<Partner>& all) {
 // Per view, the free ray nearest to x in whitened distance, if within the gate.
 std::vector<int> Verify(Context& c, const Eigen::Vector3d& x) {
   ++c.stats.verifications;
-  const double gate2 = c.options.triangulation.gate_sigma * c.options.triangulation.gate_sigma;
+  const double gate2 = c.topt.gate_sigma * c.topt.gate_sigma;
   std::vector<int> members;
   for (std::size_t v = 0; v < c.rays_of_view.size(); ++v) {
     int best = -1;
     double best_d2 = gate2;
     for (int t : c.rays_of_view[v]) {
       if (c.taken[t]) continue;
-      const double d2 = WhitenedSquaredDistance(c.rays[t], c.views[v], x);
+      const double d2 = WhitenedSquaredDistance(c.rays[t], c.views[v], x, c.topt.systematic_sigma_rad);
       if (d2 <= best_d2) {
         best_d2 = d2;
         best = t;
@@ -199,8 +204,8 @@ void Exhaustive(Context& c, std::vector<std::vector<int>>* lights) {
 
 // Every blob again, one-to-one per view against the triangulated lights; lights left with too few probes dissolve.
 void Reassign(Context& c, std::vector<std::vector<int>>* lights) {
-  const TriangulationOptions& topt = c.options.triangulation;
-  const double gate2 = c.options.triangulation.gate_sigma * c.options.triangulation.gate_sigma;
+  const TriangulationOptions& topt = c.topt;
+  const double gate2 = topt.gate_sigma * topt.gate_sigma;
   std::vector<Eigen::Vector3d> points;
   std::vector<std::vector<int>> kept;
   for (const std::vector<int>& members : *lights) {
@@ -213,7 +218,7 @@ void Reassign(Context& c, std::vector<std::vector<int>>* lights) {
     std::vector<std::tuple<double, int, int>> pairs;  // d², ray, light
     for (int r : c.rays_of_view[v])
       for (std::size_t j = 0; j < points.size(); ++j) {
-        const double d2 = WhitenedSquaredDistance(c.rays[r], c.views[v], points[j]);
+        const double d2 = WhitenedSquaredDistance(c.rays[r], c.views[v], points[j], topt.systematic_sigma_rad);
         if (d2 <= gate2) pairs.emplace_back(d2, r, static_cast<int>(j));
       }
     std::sort(pairs.begin(), pairs.end());
@@ -242,15 +247,22 @@ void Reassign(Context& c, std::vector<std::vector<int>>* lights) {
 // and to view conflicts. Two distinct sources fail it: their rays conflict in every view that sees both, or miss
 // the union's point.
 void MergeSplitLights(Context& c, std::vector<std::vector<int>>* lights) {
-  const TriangulationOptions& topt = c.options.triangulation;
+  const TriangulationOptions& topt = c.topt;
   std::vector<Eigen::Vector3d> points(lights->size());
   std::vector<char> alive(lights->size(), 1);
   for (std::size_t j = 0; j < lights->size(); ++j)
     if (!LinearTriangulation(c.rays, (*lights)[j], &points[j])) alive[j] = 0;
-  constexpr double kNearM = 0.25;  // only lights this close are tried (a split source is within its gate, cm)
+  // Only lights this close are tried: a split source is within its gate (cm at the exact model); with a systematic
+  // floor s the gate's angle k·√2·s (‖r‖ of a 2-axis floor) at the light's farthest probe is added.
+  constexpr double kNearM = 0.25;
+  std::vector<double> near(lights->size(), kNearM);
+  const double floor_angle = topt.gate_sigma * std::sqrt(2.0) * topt.systematic_sigma_rad;
+  for (std::size_t j = 0; j < lights->size() && floor_angle > 0; ++j)
+    for (int r : (*lights)[j])
+      near[j] = std::max(near[j], kNearM + std::tan(std::min(floor_angle, 0.5)) * (points[j] - c.rays[r].origin).norm());
   for (std::size_t a = 0; a < lights->size(); ++a) {
     for (std::size_t b = a + 1; b < lights->size() && alive[a]; ++b) {
-      if (!alive[b] || (points[a] - points[b]).norm() > kNearM) continue;
+      if (!alive[b] || (points[a] - points[b]).norm() > std::max(near[a], near[b])) continue;
       std::vector<int> all = (*lights)[a];
       all.insert(all.end(), (*lights)[b].begin(), (*lights)[b].end());
       Eigen::Vector3d x;
@@ -259,7 +271,7 @@ void MergeSplitLights(Context& c, std::vector<std::vector<int>>* lights) {
       std::vector<double> best_d2(c.views.size(), 0.0);
       for (int r : all) {
         const int v = c.rays[r].view;
-        const double d2 = WhitenedSquaredDistance(c.rays[r], c.views[v], x);
+        const double d2 = WhitenedSquaredDistance(c.rays[r], c.views[v], x, topt.systematic_sigma_rad);
         if (best_of_view[v] < 0 || d2 < best_d2[v]) {
           best_of_view[v] = r;
           best_d2[v] = d2;
@@ -284,6 +296,63 @@ void MergeSplitLights(Context& c, std::vector<std::vector<int>>* lights) {
   *lights = std::move(kept);
 }
 
+// The systematic floor s the evidence asks for: over every light's rays at its triangulated point (exact-model
+// weights, the gate of the current pass), the pooled whitened cost Σ rᵀ(Σ + s²·I)⁻¹r against its degrees of
+// freedom D = Σ (2m − 3). 0 when the exact model passes (cost ≤ the χ²(D) quantile at z = 3.29, p ≈ 0.0005),
+// else the s at which the cost equals D (bisection on log s; the cost falls monotonically in s).
+double EstimateSystematicSigma(Context& c, const std::vector<std::vector<int>>& lights) {
+  struct Miss {
+    Eigen::Vector2d r;
+    Eigen::Matrix2d cov;
+  };
+  std::vector<Miss> misses;
+  double dof = 0;
+  for (const std::vector<int>& members : lights) {
+    const TriangulationResult t = TriangulateLight(c.rays, c.views, members, c.topt);
+    if (!t.ok || t.dof <= 0) continue;
+    dof += t.dof;
+    for (int i : t.rays) {
+      Miss m;
+      if (!AngularResidual(c.rays[i], t.position_m, &m.r)) continue;
+      m.cov = RayCovarianceAt(c.rays[i], c.views[c.rays[i].view], t.position_m);
+      misses.push_back(m);
+    }
+  }
+  if (dof <= 0) return 0.0;
+  const auto cost = [&](double sigma) {
+    double sum = 0;
+    for (const Miss& m : misses) sum += m.r.dot((m.cov + sigma * sigma * Eigen::Matrix2d::Identity()).inverse() * m.r);
+    return sum;
+  };
+  if (cost(0.0) <= Chi2Upper(dof, 3.29)) return 0.0;
+  double lo = std::log(1e-7), hi = std::log(0.1);  // rad: far below any centroid σ; the linear domain's edge
+  if (cost(std::exp(hi)) > dof) return std::exp(hi);
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (cost(std::exp(mid)) > dof ? lo : hi) = mid;
+  }
+  return std::exp(hi);
+}
+
+void SetPass(Context& c, double systematic_sigma_rad) {
+  c.topt.systematic_sigma_rad = systematic_sigma_rad;
+}
+
+// Re-gates the lights at the systematic floor the evidence gives, until it is stable (within 10 %, or 0 twice):
+// re-assignment, merge, re-assignment from the lights' positions, never a new light (a lamp whose rays miss by a
+// consistent rotation stays one light; rays beyond the new gate are freed).
+void RegateByEvidence(Context& c, std::vector<std::vector<int>>* lights) {
+  for (int round = 0; round < c.options.regate_rounds; ++round) {
+    const double next = EstimateSystematicSigma(c, *lights);
+    const double now = c.topt.systematic_sigma_rad;
+    if (round > 0 && std::abs(next - now) <= 0.1 * now) break;
+    SetPass(c, next);
+    Reassign(c, lights);
+    MergeSplitLights(c, lights);
+    Reassign(c, lights);
+  }
+}
+
 }  // namespace
 
 bool MatchingOptions::Check(std::string* why) const {
@@ -294,18 +363,23 @@ bool MatchingOptions::Check(std::string* why) const {
   };
   if (min_probes < 2) return fail("min_probes must be >= 2");
   if (verify_rounds < 1) return fail("verify_rounds must be >= 1");
+  if (!(first_pass_angle_deg >= 0) || !(first_pass_angle_deg <= 10))
+    return fail("the first pass's angle must be in [0, 10] deg");
+  if (regate_rounds < 1) return fail("regate_rounds must be >= 1");
   return true;
 }
 
 Matching MatchBlobs(const std::vector<BlobRay>& rays, const std::vector<ProbeView>& views,
                     const MatchingOptions& options) {
-  Context c{rays, views, options, {}, std::vector<char>(rays.size(), 0), 0.0, {}, {}, 0};
+  Context c{rays, views, options, options.triangulation, {}, std::vector<char>(rays.size(), 0), 0.0, {}, {}, 0};
   c.rays_of_view.resize(views.size());
   c.stamp.assign(views.size(), 0);
   for (std::size_t i = 0; i < rays.size(); ++i) c.rays_of_view[rays[i].view].push_back(static_cast<int>(i));
   const double s = std::sin(options.triangulation.min_triangulation_angle_deg * kDegToRad);
   c.min_sin2 = s * s;
   Matching m;
+  // The first pass: a gate with an angular floor (a ray within first_pass_angle_deg of a point always passes).
+  SetPass(c, options.first_pass_angle_deg * kDegToRad / options.triangulation.gate_sigma);
   if (options.exhaustive) {
     Exhaustive(c, &m.lights);
   } else {
@@ -314,6 +388,9 @@ Matching MatchBlobs(const std::vector<BlobRay>& rays, const std::vector<ProbeVie
   Reassign(c, &m.lights);
   MergeSplitLights(c, &m.lights);
   Reassign(c, &m.lights);
+  m.first_pass_lights = static_cast<int>(m.lights.size());
+  RegateByEvidence(c, &m.lights);
+  m.systematic_sigma_rad = c.topt.systematic_sigma_rad;
   for (std::size_t i = 0; i < rays.size(); ++i)
     if (!c.taken[i]) m.unassigned.push_back(static_cast<int>(i));
   m.stats = c.stats;

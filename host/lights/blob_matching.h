@@ -1,7 +1,11 @@
 // Matching of blobs across probes to light sources, no user input, unknown number of lights (DESIGN §2.3,
 // docs/lights.md "Matching").
 //
-// Hypotheses from ray pairs that nearly meet (every pair tested once; each seed ray's widest-angle partner points
+// Two passes (docs/lights.md "Matching"): the first with a gate that has an angular floor (first_pass_angle_deg),
+// then the systematic floor the lights' misses give (0 when the exact model explains them), and the lights re-gated
+// at k σ with it — re-assigned, never split.
+//
+// Each pass: hypotheses from ray pairs that nearly meet (every pair tested once; each seed ray's widest-angle partner points
 // are scored by how many of its partners pass through them), greedy by support with lazy re-scoring, verification in
 // every probe (at most one blob per probe per light), then a one-to-one re-assignment of every blob to the
 // triangulated lights, a merge of lights that are one source split in two, and a second re-assignment. Blobs no
@@ -27,6 +31,10 @@ struct MatchingOptions {
   TriangulationOptions triangulation;
   int min_probes = 2;                        // probes a light needs to be kept
   int verify_rounds = 8;                     // verify → triangulate rounds per accepted hypothesis (until stable)
+  // The first pass's angular floor: a ray within this angle of a light's point always passes its gate (a
+  // systematic pose error — a rig offset, a moved camera — makes rays miss by far more than their σ).
+  double first_pass_angle_deg = 1.0;
+  int regate_rounds = 4;  // estimate the systematic floor → re-gate rounds after the first pass (until stable)
   // Exhaustive baseline (for the bench): every ray pair's point is verified in all probes (O(R³)); off = the
   // seed voting of the header comment.
   bool exhaustive = false;
@@ -43,6 +51,10 @@ struct Matching {
   std::vector<std::vector<int>> lights;  // per light, ray indices (distinct views), sorted
   std::vector<int> unassigned;           // rays no light takes
   MatchingStats stats;
+  int first_pass_lights = 0;  // lights after the first pass
+  // The systematic floor of the final gate (rad; 0 when the exact model explains the misses): the gate is
+  // triangulation.gate_sigma σ with σ² = the ray's covariance + s²·I. Triangulate the lights with it.
+  double systematic_sigma_rad = 0.0;
 };
 
 Matching MatchBlobs(const std::vector<BlobRay>& rays, const std::vector<ProbeView>& views,

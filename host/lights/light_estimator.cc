@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "common/base/error.h"
 #include "host/calib/glog_quiet.h"
@@ -60,6 +61,8 @@ bool EstimateOptions::Check(std::string* why) const {
   if (!(centroid_sigma_px > 0) || !std::isfinite(centroid_sigma_px)) return fail("centroid sigma must be > 0 px");
   if (!(brightness_sigma_rel > 0) || !std::isfinite(brightness_sigma_rel)) return fail("brightness sigma must be > 0");
   if (!(gate_sigma > 0) || !std::isfinite(gate_sigma)) return fail("gate must be > 0 sigma");
+  if (!(first_pass_angle_deg >= 0) || !(first_pass_angle_deg <= 10))
+    return fail("the matching's first-pass angle must be in [0, 10] deg");
   if (photometric && (!(photometric->illuminance_lux > 0) || !(photometric->distance_m > 0) ||
                       !std::isfinite(photometric->illuminance_lux) || !std::isfinite(photometric->distance_m)))
     return fail("the lux reading needs E > 0 lux and D > 0 m");
@@ -94,10 +97,23 @@ LightEstimates EstimateLights(const CameraIntrinsics& probe_camera, const std::v
   mopt.triangulation.gate_sigma = options.gate_sigma;
   mopt.triangulation.min_triangulation_angle_deg = options.min_triangulation_angle_deg;
   mopt.exhaustive = options.exhaustive_matching;
+  mopt.first_pass_angle_deg = options.first_pass_angle_deg;
   const Matching matching = MatchBlobs(rays, views, mopt);
   e.matching = matching.stats;
+  e.first_pass_angle_deg = options.first_pass_angle_deg;
+  e.systematic_sigma_rad = matching.systematic_sigma_rad;
+  if (matching.systematic_sigma_rad > 0) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "the rays miss their lights by more than their sigma explains (a systematic %.3f deg per ray, "
+                  "matched with it): a systematic pose error such as T_rig_cam or a moved camera; positions are "
+                  "biased beyond their sigma",
+                  matching.systematic_sigma_rad * 180.0 / std::numbers::pi);
+    e.warnings.push_back(buf);
+  }
 
-  const TriangulationOptions& topt = mopt.triangulation;
+  TriangulationOptions topt = mopt.triangulation;
+  topt.systematic_sigma_rad = matching.systematic_sigma_rad;
   FalloffOptions fopt;
   fopt.brightness_sigma_rel = options.brightness_sigma_rel;
   fopt.min_samples = options.min_falloff_samples;
@@ -106,6 +122,7 @@ LightEstimates EstimateLights(const CameraIntrinsics& probe_camera, const std::v
   for (const std::vector<int>& members : matching.lights) {
     LightEstimate l;
     l.triangulation = TriangulateLight(rays, views, members, topt);
+    l.num_gate_admitted = static_cast<int>(members.size());
     if (!l.triangulation.ok) continue;  // MatchBlobs keeps triangulable lights only; a failure here frees its rays
     for (int r : l.triangulation.rays) assigned[r] = 1;
     std::vector<FalloffSample> samples;

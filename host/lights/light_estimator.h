@@ -31,6 +31,7 @@ struct EstimateOptions {
   double centroid_sigma_px = 0.1;      // σ of each blob centroid coordinate (blobs.yaml states none)
   double brightness_sigma_rel = 0.01;  // σ of B/B
   double gate_sigma = 5.0;             // whitened angular gate of matching and triangulation
+  double first_pass_angle_deg = 1.0;   // the matching's first-pass angular floor (blob_matching.h)
   double min_triangulation_angle_deg = 1.0;
   int min_falloff_samples = 6;
   double min_spread_deg = 1.0;
@@ -55,6 +56,7 @@ struct LightEstimate {
   FalloffStatus status = FalloffStatus::kDegenerate;
   std::vector<std::string> problems;
   TriangulationResult triangulation;  // position_m, covariance, rays, χ²
+  int num_gate_admitted = 0;          // rays the matching's final gate gave the light (used + rejected)
   FalloffResult falloff;              // direction, k1, k2 and σs when falloff.has_estimate
   std::optional<double> intensity_cd, intensity_sigma_cd;
   std::vector<LightObservation> observations;
@@ -86,6 +88,8 @@ struct LightEstimates {
   int num_blobs = 0;
   int num_matched_blobs = 0;
   MatchingStats matching;
+  double first_pass_angle_deg = 0.0;  // the option used
+  double systematic_sigma_rad = 0.0;  // the final gate's systematic floor (Matching::systematic_sigma_rad)
   int NumNotOk() const;
 };
 

@@ -93,6 +93,8 @@ bool TriangulationOptions::Check(std::string* why) const {
   if (!(min_triangulation_angle_deg >= 0) || !(min_triangulation_angle_deg < 90))
     return fail("min_triangulation_angle_deg must be in [0, 90)");
   if (!(min_distance_m >= 0) || !std::isfinite(min_distance_m)) return fail("min_distance_m must be >= 0");
+  if (!(systematic_sigma_rad >= 0) || !std::isfinite(systematic_sigma_rad))
+    return fail("systematic_sigma_rad must be >= 0");
   return true;
 }
 
@@ -146,7 +148,8 @@ TriangulationResult TriangulateLight(const std::vector<BlobRay>& rays, const std
     std::vector<double> d2(t.rays.size());
     int worst = -1;
     for (std::size_t k = 0; k < t.rays.size(); ++k) {
-      d2[k] = WhitenedSquaredDistance(rays[t.rays[k]], views[rays[t.rays[k]].view], t.position_m);
+      d2[k] = WhitenedSquaredDistance(rays[t.rays[k]], views[rays[t.rays[k]].view], t.position_m,
+                                      options.systematic_sigma_rad);
       if (d2[k] > gate2 && (worst < 0 || d2[k] > d2[worst])) worst = static_cast<int>(k);
     }
     if (worst < 0) break;
@@ -171,6 +174,7 @@ TriangulationResult TriangulateLight(const std::vector<BlobRay>& rays, const std
     }
     chi2 += WhitenedSquaredDistance(rays[i], views[rays[i].view], t.position_m);
     ss += r.squaredNorm();
+    t.max_miss_deg = std::max(t.max_miss_deg, r.norm() / kDegToRad);
   }
   t.chi2 = chi2;
   t.dof = 2 * static_cast<int>(t.rays.size()) - 3;

@@ -19,6 +19,10 @@ namespace lightcap::lights {
 
 struct TriangulationOptions {
   double gate_sigma = 5.0;  // whitened angular distance beyond which a ray is dropped
+  // The gate's floor for a systematic pose error (rad, ≥ 0): s²·I added to every ray's covariance in the gate
+  // tests only — the weights, the covariance of X and χ² stay the exact model's, so a systematic error still
+  // shows in χ² (docs/lights.md "Matching"). Set by MatchBlobs from the evidence; 0 = the exact model.
+  double systematic_sigma_rad = 0.0;
   // The light is degenerate when no two of its rays meet at this angle or more (depth along the rays undetermined).
   double min_triangulation_angle_deg = 1.0;
   double min_distance_m = 0.1;  // the light must lie this far in front of every ray
@@ -36,6 +40,7 @@ struct TriangulationResult {
   double chi2 = 0.0;               // Σ whitened r² at the solution
   int dof = 0;                     // 2·rays − 3
   double rms_deg = 0.0;            // RMS of ‖r‖ over the rays, degrees
+  double max_miss_deg = 0.0;       // largest ‖r‖ over the rays, degrees
   double max_ray_angle_deg = 0.0;  // largest angle between two of the rays
 };
 

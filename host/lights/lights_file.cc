@@ -61,8 +61,10 @@ Json LightJson(const LightEstimate& l) {
   j["num_falloff_samples"] = f.num_samples;
   j["num_saturated"] = f.num_saturated;
   j["num_rejected"] = t.rejected.size();
+  j["num_gate_admitted"] = l.num_gate_admitted;
   j["rms_residual"] = has ? Json(f.rms_relative) : Json(nullptr);
   j["ray_rms_deg"] = t.rms_deg;
+  j["ray_max_deg"] = t.max_miss_deg;
   j["ray_chi2"] = t.chi2;
   j["ray_dof"] = t.dof;
   j["falloff_chi2"] = has ? Json(f.chi2) : Json(nullptr);
@@ -95,6 +97,8 @@ std::string LightsJson(const LightEstimates& e, const LightsFileMeta& meta) {
   j["centroid_sigma_px"] = meta.centroid_sigma_px;
   j["brightness_sigma_rel"] = meta.brightness_sigma_rel;
   j["gate_sigma"] = meta.gate_sigma;
+  j["match_angle_deg"] = meta.match_angle_deg;
+  j["systematic_sigma_deg"] = e.systematic_sigma_rad * kRadToDeg;
   if (e.photometric) {
     j["photometric"] = {{"light", e.photometric->light_id},
                         {"illuminance_lux", e.photometric->reading.illuminance_lux},

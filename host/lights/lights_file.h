@@ -23,6 +23,7 @@ struct LightsFileMeta {
   double centroid_sigma_px = 0.1;
   double brightness_sigma_rel = 0.01;
   double gate_sigma = 5.0;
+  double match_angle_deg = 1.0;  // the matching's first-pass angular floor
 };
 
 // The JSON text (2-space indented). Throws std::logic_error naming the field when a number is not finite (a bug:

@@ -123,24 +123,26 @@ Eigen::Matrix2d RayCovarianceAt(const BlobRay& ray, const ProbeView& view, const
   return ray.covariance_fixed + j_t * s_tt * j_t.transpose() + cross + cross.transpose();
 }
 
-double WhitenedSquaredDistance(const BlobRay& ray, const ProbeView& view, const Eigen::Vector3d& x) {
+double WhitenedSquaredDistance(const BlobRay& ray, const ProbeView& view, const Eigen::Vector3d& x,
+                               double systematic_sigma_rad) {
   Eigen::Vector2d r;
   // Beyond ~6° the first-order covariance (∂r/∂v grows as 1/(d·v)²) no longer describes the ray: such a point is
   // never within the gate of a ray whose σ is a fraction of a degree.
   constexpr double kMaxLinearResidual = 0.1;
   if (!AngularResidual(ray, x, &r) || r.squaredNorm() > kMaxLinearResidual * kMaxLinearResidual)
     return std::numeric_limits<double>::infinity();
-  const Eigen::LLT<Eigen::Matrix2d> llt(RayCovarianceAt(ray, view, x));
+  const Eigen::Matrix2d floor = systematic_sigma_rad * systematic_sigma_rad * Eigen::Matrix2d::Identity();
+  const Eigen::LLT<Eigen::Matrix2d> llt(RayCovarianceAt(ray, view, x) + floor);
   if (llt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
   return r.dot(llt.solve(r));
 }
 
-bool WithinGateBound(const BlobRay& ray, const Eigen::Vector3d& x, double gate_sigma) {
+bool WithinGateBound(const BlobRay& ray, const Eigen::Vector3d& x, double gate_sigma, double systematic_sigma_rad) {
   const Eigen::Vector3d v = x - ray.origin;
   const double dv = ray.direction.dot(v);
   if (!(dv > 1e-9)) return false;
   const Eigen::Vector2d r = ray.basis.transpose() * v / dv;
-  const double bound = gate_sigma * (ray.sigma_fixed_rad + ray.sigma_translation_m / dv);
+  const double bound = gate_sigma * (ray.sigma_fixed_rad + systematic_sigma_rad + ray.sigma_translation_m / dv);
   return r.squaredNorm() <= bound * bound;
 }
 

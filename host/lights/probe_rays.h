@@ -64,12 +64,16 @@ bool AngularResidual(const BlobRay& ray, const Eigen::Vector3d& x, Eigen::Vector
 Eigen::Matrix2d RayCovarianceAt(const BlobRay& ray, const ProbeView& view, const Eigen::Vector3d& x);
 
 // rᵀ·Σ⁻¹·r at X with the full covariance; +inf when X is behind the ray, more than 0.1 rad off it (outside the
-// first-order covariance's domain), or Σ is not positive definite.
-double WhitenedSquaredDistance(const BlobRay& ray, const ProbeView& view, const Eigen::Vector3d& x);
+// first-order covariance's domain), or Σ is not positive definite. `systematic_sigma_rad` (s ≥ 0) adds s²·I to Σ:
+// the matching gate's floor for a systematic pose error (docs/lights.md "Matching"); 0 = the exact model.
+double WhitenedSquaredDistance(const BlobRay& ray, const ProbeView& view, const Eigen::Vector3d& x,
+                               double systematic_sigma_rad = 0.0);
 
-// A fast, conservative gate: ‖r(X)‖ ≤ gate·(sigma_fixed + sigma_translation/‖X − P‖) (Cauchy–Schwarz bound of
-// the full covariance's largest axis). False when X is behind the ray.
-bool WithinGateBound(const BlobRay& ray, const Eigen::Vector3d& x, double gate_sigma);
+// A fast, conservative gate: ‖r(X)‖ ≤ gate·(sigma_fixed + s + sigma_translation/‖X − P‖) (Cauchy–Schwarz bound of
+// the full covariance's largest axis, with the systematic floor s of WhitenedSquaredDistance). False when X is
+// behind the ray.
+bool WithinGateBound(const BlobRay& ray, const Eigen::Vector3d& x, double gate_sigma,
+                     double systematic_sigma_rad = 0.0);
 
 // The upper-triangular W with Wᵀ·W = Σ⁻¹ (whitening, r_w = W·r); false when Σ is not positive definite.
 bool WhiteningMatrix(const Eigen::Matrix2d& covariance, Eigen::Matrix2d* w);
