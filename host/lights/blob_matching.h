@@ -1,14 +1,13 @@
 // Matching of blobs across probes to light sources, no user input, unknown number of lights (DESIGN §2.3,
 // docs/lights.md "Matching").
 //
-// Two passes (docs/lights.md "Matching"): the first with a gate that has an angular floor (first_pass_angle_deg),
-// then the systematic floor the lights' misses give (0 when the exact model explains them), and the lights re-gated
-// at k σ with it — re-assigned, never split.
-//
-// Each pass: hypotheses from ray pairs that nearly meet (every pair tested once; each seed ray's widest-angle partner points
-// are scored by how many of its partners pass through them), greedy by support with lazy re-scoring, verification in
-// every probe (at most one blob per probe per light), then a one-to-one re-assignment of every blob to the
-// triangulated lights, a merge of lights that are one source split in two, and a second re-assignment. Blobs no
+// First pass, every gate with an angular floor (first_pass_angle_deg; docs/lights.md "Matching"): hypotheses from
+// ray pairs that nearly meet (every pair tested once; each seed ray's widest-angle partner points are scored by how
+// many of its partners pass through them), greedy by support with lazy re-scoring, verification in every probe (at
+// most one blob per probe per light), then a one-to-one re-assignment of every blob to the triangulated lights, a
+// merge of lights that are one source split in two, and a second re-assignment. Then the systematic floor the
+// lights' misses give (0 when the exact model explains them) and the lights re-gated at k σ with it: re-assignment,
+// merge, re-assignment, never a new light (a lamp is not split by a consistent rotation of its rays). Blobs no
 // light takes are single-probe lights.
 //
 //   const std::vector<BlobRay> rays = BuildRays(camera, views, blobs, 0.1);

@@ -28,8 +28,10 @@ TEST(LightsFile, WritesTheDocumentedKeysAndReadsBack) {
   const nlohmann::json& l = j["lights"][0];
   for (const char* key :
        {"id", "position_m", "position_sigma_m", "direction", "direction_sigma_deg", "k1", "k2", "cutoff_half_angle_deg",
-        "beam_angle_deg", "beam_angle_sigma_deg", "intensity_cd", "num_probes", "rms_residual"})
+        "beam_angle_deg", "beam_angle_sigma_deg", "intensity_cd", "num_probes", "rms_residual", "num_gate_admitted",
+        "ray_rms_deg", "ray_max_deg"})
     EXPECT_TRUE(l.contains(key)) << key;
+  for (const char* key : {"gate_sigma", "match_angle_deg", "systematic_sigma_deg"}) EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_TRUE(l["intensity_cd"].is_null());
   EXPECT_NEAR(
       std::hypot(l["direction"][0].get<double>(), l["direction"][1].get<double>(), l["direction"][2].get<double>()),

@@ -38,7 +38,7 @@ LightsSession MakeLightsSession(const std::string& scenario_file, uint64_t seed,
   return s;
 }
 
-ProbeViewList RegisteredViews(const LightsSession& s, int* failed) {
+ProbeViewList RegisteredViews(const LightsSession& s, int* failed, bool nominal_rig_cam) {
   const session::SessionPaths paths(s.dir);
   std::vector<reg::WitnessCamera> cams;
   for (const StudioCamera* sc : s.studio.CamerasWithRole(CameraRole::kWitness)) {
@@ -51,7 +51,7 @@ ProbeViewList RegisteredViews(const LightsSession& s, int* failed) {
     cams.push_back(w);
   }
   reg::RigCamPrior rig_cam;
-  rig_cam.T_rig_cam = s.truth.T_rig_cam;
+  rig_cam.T_rig_cam = nominal_rig_cam ? *s.studio.rig->T_rig_cam : s.truth.T_rig_cam;
   rig_cam.source = "studio";
   const reg::MarkerLog log(paths, cams);
   const reg::ProbeRegistration run =

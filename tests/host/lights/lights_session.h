@@ -47,7 +47,9 @@ struct ScopedLightsSession {
 // The probe poses as lightcap register finds them, with the true witness cameras and the true T_rig_cam (so the
 // poses carry the registration's own error and covariance only): registers every capture, writes
 // out/probe_poses.yaml and reads it back with ReadProbePosesFile. *failed receives the failed probes' count.
-ProbeViewList RegisteredViews(const LightsSession& s, int* failed);
+// `nominal_rig_cam`: studio.yaml's T_rig_cam instead (the scenario's rig_nominal_error off the truth), as
+// lightcap register uses it when hand-eye is skipped.
+ProbeViewList RegisteredViews(const LightsSession& s, int* failed, bool nominal_rig_cam = false);
 
 // lights.json (`lights_json`) against the truth, as the acceptance says: one light per lamp, each `ok`,
 // within the bars (position 1 cm, direction 0.5°, beam angle 0.5°, relative k2 2 %) and within 4σ of the σs the
