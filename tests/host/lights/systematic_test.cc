@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
 
@@ -107,8 +108,9 @@ TEST_P(RigOffset, FourLampsAreFourLightsAndTheBiasIsNotHidden) {
     bool chi2_problem = false;
     for (const std::string& p : l.problems) chi2_problem = chi2_problem || p.find("position: chi2") == 0;
     EXPECT_TRUE(chi2_problem) << l.id;
-    // The spread reported is the rays' own: their misses exceed what the centroid and pose σ explain.
+    // The spread reported is of the floor's size: ‖r‖'s RMS is √2·s for a per-axis s (1.3–1.6·s measured here).
     EXPECT_GT(l.triangulation.rms_deg, floor_deg) << l.id;
+    EXPECT_LT(l.triangulation.rms_deg, 2 * std::sqrt(2.0) * floor_deg) << l.id;
   }
 }
 
