@@ -37,7 +37,7 @@ lightcap_find(OpenCV DEBIAN libopencv-dev COMPONENTS photo)  # cv::createCalibra
 set(serve_sources serve/ingest.cc serve/status.cc serve/server.cc)
 lightcap_add_library(host
   SOURCES ${calib_sources} ${register_sources} ${report_sources} ${lights_sources} ${export_sources} ${probe_sources}
-          ${serve_sources} ${render_check_sources}
+          ${serve_sources} ${render_check_sources} import/session_import.cc
   PUBLIC_DEPS lightcap::common lightcap::host_files Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
   PRIVATE_DEPS yaml-cpp cppzmq lightcap::net)
 lightcap_add_executable(lightcap
@@ -53,6 +53,7 @@ target_sources(lightcap PRIVATE cli/serve_command.cc cli/child_process.cc cli/de
 target_link_libraries(lightcap PRIVATE lightcap::net)  # demo: the CURVE keypairs
 target_link_libraries(lightcap_host PRIVATE PkgConfig::GPHOTO2 opencv_photo)  # host/probe: camera, response
 target_sources(lightcap PRIVATE cli/probe_command.cc)
+target_sources(lightcap PRIVATE cli/import_command.cc cli/pattern_option.cc)
 target_sources(lightcap PRIVATE cli/render_check_command.cc)
 # The Python that lightcap render-check runs inside Blender: beside the binary in the build tree
 # (FindRenderCheckScript), the source tree's copy as the last resort.

@@ -17,6 +17,7 @@ void RegisterLogCommand(CLI::App& app, CommandAction* action);
 void RegisterSimulateCommand(CLI::App& app, CommandAction* action);
 void RegisterCalibrateCommand(CLI::App& app, CommandAction* action);
 void RegisterIntrinsicsCommand(CLI::App& app, CommandAction* action);
+void RegisterImportCommand(CLI::App& app, CommandAction* action);
 void RegisterRegisterCommand(CLI::App& app, CommandAction* action);
 void RegisterHandEyeCommand(CLI::App& app, CommandAction* action);
 void RegisterEstimateCommand(CLI::App& app, CommandAction* action);

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   lightcap::cli::RegisterSimulateCommand(app, &action);
   lightcap::cli::RegisterCalibrateCommand(app, &action);
   lightcap::cli::RegisterIntrinsicsCommand(app, &action);
+  lightcap::cli::RegisterImportCommand(app, &action);
   lightcap::cli::RegisterRegisterCommand(app, &action);
   lightcap::cli::RegisterHandEyeCommand(app, &action);
   lightcap::cli::RegisterEstimateCommand(app, &action);
