@@ -4,10 +4,11 @@
 
 #include <cmath>
 #include <cstdio>
-#include <map>
 
 #include "common/geometry/rotation.h"
 #include "host/calib/calibrator.h"
+#include "host/calib/session_input.h"
+#include "host/import/session_import.h"
 #include "tests/testing/test_support.h"
 
 namespace lightcap::calib {
@@ -15,43 +16,25 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-// Reads OpenCV's multiview JSON files (SOURCE.txt): one camera per file, nodes frame_<i> with 88 centres.
+// OpenCV's multiview JSON files (SOURCE.txt: one camera per file, nodes frame_<i> with 88 centres) as a user gets
+// them into lightcap: imported into a session folder (host/import, what `lightcap import --opencv-multiview` runs)
+// and read back as any session (ReadSessionObservations, no floor view: the world is cam_0's frame). studio.yaml
+// has no rational model, so the model is set on the calibration input afterwards.
 CalibrationData LoadMultiview(const std::filesystem::path& dir, const std::vector<std::string>& cameras,
                               const CalibrationModel& model) {
-  CalibrationData data;
-  CalibrationPattern pattern{PatternKind::kAsymmetricCircles, 11, 8, 0.04, 0.02};
-  data.object_points = pattern.ObjectPoints();
-  std::map<int, int> view_of_frame;
-  std::vector<std::map<int, std::vector<Eigen::Vector2d>>> frames(cameras.size());
-  for (std::size_t c = 0; c < cameras.size(); ++c) {
-    data.cameras.push_back({cameras[c], CameraRole::kWitness, model, 1920, 1080});
-    cv::FileStorage fs((dir / (cameras[c] + ".json")).string(), cv::FileStorage::READ);
-    for (const std::string& key : fs.root().keys()) {
-      if (key.rfind("frame_", 0) != 0) continue;
-      cv::Mat m;
-      fs[key] >> m;
-      std::vector<Eigen::Vector2d> points;
-      for (int i = 0; i + 1 < static_cast<int>(m.total()); i += 2) {
-        points.emplace_back(m.at<float>(i), m.at<float>(i + 1));
-      }
-      frames[c][std::stoi(key.substr(6))] = points;
-      view_of_frame[std::stoi(key.substr(6))] = 0;
-    }
-  }
-  for (auto& [frame, view] : view_of_frame) {
-    view = data.NumViews();
-    data.view_names.push_back("frame_" + std::to_string(frame));
-  }
-  for (std::size_t c = 0; c < cameras.size(); ++c) {
-    for (const auto& [frame, points] : frames[c]) {
-      PatternObservation o;
-      o.camera = static_cast<int>(c);
-      o.view = view_of_frame[frame];
-      o.image_points = points;
-      for (std::size_t i = 0; i < points.size(); ++i) o.point_ids.push_back(static_cast<int>(i));
-      data.observations.push_back(std::move(o));
-    }
-  }
+  const CalibrationPattern pattern{PatternKind::kAsymmetricCircles, 11, 8, 0.04, 0.02};
+  import::CameraSources files;
+  for (const std::string& c : cameras) files.emplace_back(c, dir / (c + ".json"));
+  const std::vector<import::ImportedCamera> imported = import::ReadOpenCvMultiview(files, pattern, 1920, 1080);
+  const std::filesystem::path session = testing::ScratchDir() / "3cams-session";
+  import::WriteImportedSession(session, import::BuildStudio(imported, pattern, PinholeBrownConrady{}), imported,
+                               true);
+  const session::SessionPaths paths(session);
+  SessionInputOptions input;
+  input.floor_view = std::nullopt;
+  SessionInputReport report;
+  CalibrationData data = ReadSessionObservations(paths, session::ReadSessionStudio(paths), input, &report);
+  for (CameraToCalibrate& c : data.cameras) c.model = model;
   return data;
 }
 
