@@ -126,5 +126,47 @@ TEST(ImportErrors, DetectionFilesNeedAnImageSize) {
   ExpectOneLine(r, json.string() + ": the file states no image size: give --size WIDTHxHEIGHT or --studio");
 }
 
+// A studio for two 640x480 pinhole cameras and OpenCV's 9x6 chessboard (docs/import.md's example).
+std::filesystem::path StereoStudio(const std::filesystem::path& dir) {
+  const std::filesystem::path path = dir / "stereo.yaml";
+  std::ofstream(path) << "format: lightcap.studio/1\nname: stereo\ncameras:\n"
+                         "  - {id: left, role: witness, intrinsics: {model: pinhole_brown_conrady, image_width: 640, "
+                         "image_height: 480}}\n"
+                         "  - {id: right, role: witness, intrinsics: {model: pinhole_brown_conrady, image_width: 640, "
+                         "image_height: 480}}\n"
+                         "pattern: {kind: chessboard, rows: 6, cols: 9, spacing_m: 0.025}\n";
+  return path;
+}
+
+TEST(ImportErrors, ImageSizeThatDisagreesWithTheStudio) {
+  const std::filesystem::path dir = testing::ScratchDir();
+  // The size check comes after detection (a folder without the pattern stops earlier): a detection file with
+  // --size stands in for a folder of 1920x1080 images.
+  const std::filesystem::path json = dir / "left.json";
+  {
+    cv::FileStorage fs(json.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_JSON);
+    fs << "frame_0" << cv::Mat(108, 1, CV_32F, cv::Scalar(5.0f));
+  }
+  const testing::CommandResult r = Import("--out " + (dir / "s").string() + " --studio " +
+                                          StereoStudio(dir).string() + " --size 1920x1080 --opencv-multiview left " +
+                                          json.string());
+  ExpectOneLine(r, json.string() + ": image is 1920x1080, stereo.yaml says camera left is 640x480");
+}
+
+TEST(ImportErrors, CameraThatIsNotInTheStudio) {
+  const std::filesystem::path dir = testing::ScratchDir();
+  const std::filesystem::path json = dir / "cam_9.json";
+  {
+    cv::FileStorage fs(json.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_JSON);
+    fs << "frame_0" << cv::Mat(108, 1, CV_32F, cv::Scalar(5.0f));
+  }
+  const std::filesystem::path studio = StereoStudio(dir);
+  const testing::CommandResult r =
+      Import("--out " + (dir / "s").string() + " --studio " + studio.string() + " --opencv-multiview cam_9 " +
+             json.string());
+  ExpectOneLine(r, studio.string() + ": camera 'cam_9' (" + json.string() +
+                       ") is not a witness or principal camera of the studio");
+}
+
 }  // namespace
 }  // namespace lightcap

@@ -9,6 +9,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <set>
@@ -264,6 +266,29 @@ TEST_F(RealStereoImport, ImportFindsThePatternInEveryView) {
     ASSERT_EQ(list.size(), 13u) << id;
     for (const auto& v : list) EXPECT_TRUE(v && v->size() == 54u) << id;
   }
+}
+
+// The same pair imported with a studio description (docs/import.md's stereo.yaml) instead of --pattern: the same
+// log, byte for byte (no clock and no randomness in an import), and that studio in the session.
+TEST_F(RealStereoImport, StudioFileGivesTheSameLog) {
+  const std::filesystem::path studio = *dir_ / "stereo.yaml";
+  std::ofstream(studio) << "format: lightcap.studio/1\nname: stereo\ncameras:\n"
+                           "  - {id: left, role: witness, intrinsics: {model: pinhole_brown_conrady, image_width: 640, "
+                           "image_height: 480}}\n"
+                           "  - {id: right, role: witness, intrinsics: {model: pinhole_brown_conrady, image_width: "
+                           "640, image_height: 480}}\n"
+                           "pattern: {kind: chessboard, rows: 6, cols: 9, spacing_m: 0.025}\n";
+  const std::filesystem::path other = *dir_ / "with-studio";
+  const testing::CommandResult r = Lightcap("import --out " + other.string() + " --studio " + studio.string() +
+                                            " --camera left " + (*dir_ / "left").string() + " --camera right " +
+                                            (*dir_ / "right").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto bytes = [](const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(bytes(other / "log/features.lclog"), bytes(Session() / "log/features.lclog"));
+  EXPECT_EQ(session::ReadSessionStudio(session::SessionPaths(other)).name, "stereo");
 }
 
 // OpenCV's procedure: each camera's intrinsics alone, then the poses (calibrate --per-camera-intrinsics), against
