@@ -58,6 +58,24 @@ TEST(ImportErrors, UnreadableImageNamesTheFile) {
   EXPECT_FALSE(std::filesystem::exists(dir / "s"));
 }
 
+TEST(ImportErrors, ImagesOfOneCameraWithDifferentSizes) {
+  const std::filesystem::path dir = testing::ScratchDir();
+  const std::filesystem::path a = BlankFolder(dir, "a", 1);
+  cv::imwrite((a / "img1.png").string(), cv::Mat(24, 32, CV_8UC1, cv::Scalar(128)));
+  const testing::CommandResult r =
+      Import("--out " + (dir / "s").string() + " --pattern chessboard:6x9:0.025 --camera a " + a.string());
+  ExpectOneLine(r, (a / "img1.png").string() + ": image is 32x24, the camera's first image is 64x48");
+}
+
+TEST(ImportErrors, FolderWithoutImages) {
+  const std::filesystem::path dir = testing::ScratchDir();
+  std::filesystem::create_directories(dir / "empty");
+  { std::ofstream(dir / "empty" / "notes.txt") << "no images here\n"; }
+  const testing::CommandResult r = Import("--out " + (dir / "s").string() +
+                                          " --pattern chessboard:6x9:0.025 --camera a " + (dir / "empty").string());
+  ExpectOneLine(r, (dir / "empty").string() + ": no PNG/JPEG/TIFF image in the folder");
+}
+
 TEST(ImportErrors, DifferentFrameCountsInASynchronisedSet) {
   const std::filesystem::path dir = testing::ScratchDir();
   const std::filesystem::path a = BlankFolder(dir, "a", 3), b = BlankFolder(dir, "b", 2);
