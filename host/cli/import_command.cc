@@ -47,11 +47,10 @@ CameraModel ParseModel(const std::string& name) {
   throw InputError("--model: expected pinhole or fisheye, got '" + name + "'");
 }
 
-import::CameraSources Sources(const std::vector<std::pair<std::string, std::string>>& given) {
-  import::CameraSources out;
-  for (const auto& [id, path] : given) out.emplace_back(id, path);
-  return out;
-}
+import::CameraSources Sources(const std::vector<std::pair<std::string, std::string>>& given){import::CameraSources out;
+for (const auto& [id, path] : given) out.emplace_back(id, path);
+return out;
+}  // namespace
 
 // The imported cameras: the folders detected (with a progress line per camera) or the detection files read.
 std::vector<import::ImportedCamera> ReadCameras(const ImportArgs& args, const CalibrationPattern& pattern, int width,
@@ -88,12 +87,12 @@ int Run(const ImportArgs& args) {
     studio = import::BuildStudio(cameras, pattern, ParseModel(args.model));
   }
   const import::ImportSummary s = import::WriteImportedSession(args.out, studio, cameras, args.force);
-  std::printf("wrote %s: %zu cameras, %d views, %d detections (log/features.lclog, %llu records)\n",
-              args.out.c_str(), cameras.size(), s.views, s.detections, static_cast<unsigned long long>(s.records));
+  std::printf("wrote %s: %zu cameras, %d views, %d detections (log/features.lclog, %llu records)\n", args.out.c_str(),
+              cameras.size(), s.views, s.detections, static_cast<unsigned long long>(s.records));
   return 0;
 }
 
-}  // namespace
+}  // namespace lightcap::cli
 
 void RegisterImportCommand(CLI::App& app, CommandAction* action) {
   CLI::App* cmd = app.add_subcommand("import", "make a session folder from image folders or OpenCV detection files");

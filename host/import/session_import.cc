@@ -116,7 +116,7 @@ void FillFeatures(const ImportedCamera& cam, int view, const CalibrationPattern&
 
 // One camera's frames of an OpenCV multiview file: frame index → points.
 std::map<int, std::vector<Eigen::Vector2d>> ReadMultiviewFile(const std::filesystem::path& file,
-                                                             const CalibrationPattern& pattern) {
+                                                              const CalibrationPattern& pattern) {
   cv::FileStorage fs;
   try {
     if (!fs.open(file.string(), cv::FileStorage::READ)) throw FileError(file, "cannot open the file");
@@ -183,8 +183,8 @@ std::vector<ImportedCamera> DetectSynchronisedFolders(const CameraSources& folde
     if (images[c].size() == images[0].size()) continue;
     throw InputError("cameras with different frame counts in a synchronised set: " + folders[0].first + " has " +
                      std::to_string(images[0].size()) + " images (" + folders[0].second.string() + "), " +
-                     folders[c].first + " has " + std::to_string(images[c].size()) + " (" +
-                     folders[c].second.string() + ")");
+                     folders[c].first + " has " + std::to_string(images[c].size()) + " (" + folders[c].second.string() +
+                     ")");
   }
   std::vector<ImportedCamera> cameras;
   for (std::size_t c = 0; c < folders.size(); ++c)
@@ -232,8 +232,8 @@ void RequirePatternFound(const std::vector<ImportedCamera>& cameras, const Calib
   }
   if (never == nullptr) return;
   throw FileError(never->source, "the " + PatternText(pattern) + " was never found in camera " + never->id + "'s " +
-                                     std::to_string(never->views.size()) + " images (pattern found per camera: " +
-                                     counts + ")");
+                                     std::to_string(never->views.size()) +
+                                     " images (pattern found per camera: " + counts + ")");
 }
 
 Studio BuildStudio(const std::vector<ImportedCamera>& cameras, const CalibrationPattern& pattern,
@@ -269,9 +269,8 @@ void MatchStudio(const Studio& studio, const std::filesystem::path& studio_file,
       c.width = w;
       c.height = h;
     } else if (c.width != w || c.height != h) {
-      throw FileError(c.first_file, "image is " + SizeText(c.width, c.height) + ", " +
-                                        studio_file.filename().string() + " says camera " + c.id + " is " +
-                                        SizeText(w, h));
+      throw FileError(c.first_file, "image is " + SizeText(c.width, c.height) + ", " + studio_file.filename().string() +
+                                        " says camera " + c.id + " is " + SizeText(w, h));
     }
   }
 }

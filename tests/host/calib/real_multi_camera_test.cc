@@ -27,8 +27,7 @@ CalibrationData LoadMultiview(const std::filesystem::path& dir, const std::vecto
   for (const std::string& c : cameras) files.emplace_back(c, dir / (c + ".json"));
   const std::vector<import::ImportedCamera> imported = import::ReadOpenCvMultiview(files, pattern, 1920, 1080);
   const std::filesystem::path session = testing::ScratchDir() / "3cams-session";
-  import::WriteImportedSession(session, import::BuildStudio(imported, pattern, PinholeBrownConrady{}), imported,
-                               true);
+  import::WriteImportedSession(session, import::BuildStudio(imported, pattern, PinholeBrownConrady{}), imported, true);
   const session::SessionPaths paths(session);
   SessionInputOptions input;
   input.floor_view = std::nullopt;

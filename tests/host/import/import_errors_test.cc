@@ -79,9 +79,9 @@ TEST(ImportErrors, FolderWithoutImages) {
 TEST(ImportErrors, DifferentFrameCountsInASynchronisedSet) {
   const std::filesystem::path dir = testing::ScratchDir();
   const std::filesystem::path a = BlankFolder(dir, "a", 3), b = BlankFolder(dir, "b", 2);
-  const testing::CommandResult r = Import("--out " + (dir / "s").string() +
-                                          " --pattern chessboard:6x9:0.025 --camera left " + a.string() +
-                                          " --camera right " + b.string());
+  const testing::CommandResult r =
+      Import("--out " + (dir / "s").string() + " --pattern chessboard:6x9:0.025 --camera left " + a.string() +
+             " --camera right " + b.string());
   ExpectOneLine(r, "cameras with different frame counts in a synchronised set: left has 3 images (" + a.string() +
                        "), right has 2 (" + b.string() + ")");
 }
@@ -89,9 +89,9 @@ TEST(ImportErrors, DifferentFrameCountsInASynchronisedSet) {
 TEST(ImportErrors, PatternNeverFoundGivesTheCountPerCamera) {
   const std::filesystem::path dir = testing::ScratchDir();
   const std::filesystem::path a = BlankFolder(dir, "a", 2), b = BlankFolder(dir, "b", 2);
-  const testing::CommandResult r = Import("--out " + (dir / "s").string() +
-                                          " --pattern chessboard:6x9:0.025 --camera left " + a.string() +
-                                          " --camera right " + b.string());
+  const testing::CommandResult r =
+      Import("--out " + (dir / "s").string() + " --pattern chessboard:6x9:0.025 --camera left " + a.string() +
+             " --camera right " + b.string());
   ExpectOneLine(r, a.string() + ": the 6x9 chessboard was never found in camera left's 2 images (pattern found " +
                        "per camera: left 0 of 2, right 0 of 2)");
   EXPECT_NE(r.out.find("left: pattern found in 0 of 2 images\nright: pattern found in 0 of 2 images\n"),
@@ -103,9 +103,9 @@ TEST(ImportErrors, DetectionFileWithoutFrames) {
   const std::filesystem::path dir = testing::ScratchDir();
   const std::filesystem::path json = dir / "cam_0.json";
   { std::ofstream(json) << "{\n    \"camera\": \"cam_0\",\n    \"size\": 3\n}\n"; }
-  const testing::CommandResult r = Import("--out " + (dir / "s").string() +
-                                          " --pattern acircles:11x8:0.04 --size 1920x1080 --opencv-multiview cam_0 " +
-                                          json.string());
+  const testing::CommandResult r =
+      Import("--out " + (dir / "s").string() +
+             " --pattern acircles:11x8:0.04 --size 1920x1080 --opencv-multiview cam_0 " + json.string());
   ExpectOneLine(r, json.string() + ": no frame_<i> node: not an OpenCV multiview detection file");
 }
 
@@ -113,9 +113,9 @@ TEST(ImportErrors, YamlDetectionFileWithoutFrames) {
   const std::filesystem::path dir = testing::ScratchDir();
   const std::filesystem::path yaml = dir / "cam_0.yaml";
   { std::ofstream(yaml) << "%YAML:1.0\n---\ncamera: cam_0\n"; }
-  const testing::CommandResult r = Import("--out " + (dir / "s").string() +
-                                          " --pattern acircles:11x8:0.04 --size 1920x1080 --opencv-multiview cam_0 " +
-                                          yaml.string());
+  const testing::CommandResult r =
+      Import("--out " + (dir / "s").string() +
+             " --pattern acircles:11x8:0.04 --size 1920x1080 --opencv-multiview cam_0 " + yaml.string());
   ExpectOneLine(r, yaml.string() + ": no frame_<i> node: not an OpenCV multiview detection file");
 }
 
@@ -126,9 +126,9 @@ TEST(ImportErrors, FrameWithTheWrongPointCount) {
     cv::FileStorage fs(json.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_JSON);
     fs << "frame_3" << cv::Mat(80, 1, CV_32F, cv::Scalar(5.0f));
   }
-  const testing::CommandResult r = Import("--out " + (dir / "s").string() +
-                                          " --pattern acircles:11x8:0.04 --size 1920x1080 --opencv-multiview cam_0 " +
-                                          json.string());
+  const testing::CommandResult r =
+      Import("--out " + (dir / "s").string() +
+             " --pattern acircles:11x8:0.04 --size 1920x1080 --opencv-multiview cam_0 " + json.string());
   ExpectOneLine(r, json.string() + ": frame_3: 40 points, the 11x8 asymmetric circles pattern has 88");
 }
 
@@ -165,9 +165,8 @@ TEST(ImportErrors, ImageSizeThatDisagreesWithTheStudio) {
     cv::FileStorage fs(json.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_JSON);
     fs << "frame_0" << cv::Mat(108, 1, CV_32F, cv::Scalar(5.0f));
   }
-  const testing::CommandResult r = Import("--out " + (dir / "s").string() + " --studio " +
-                                          StereoStudio(dir).string() + " --size 1920x1080 --opencv-multiview left " +
-                                          json.string());
+  const testing::CommandResult r = Import("--out " + (dir / "s").string() + " --studio " + StereoStudio(dir).string() +
+                                          " --size 1920x1080 --opencv-multiview left " + json.string());
   ExpectOneLine(r, json.string() + ": image is 1920x1080, stereo.yaml says camera left is 640x480");
 }
 
@@ -179,9 +178,8 @@ TEST(ImportErrors, CameraThatIsNotInTheStudio) {
     fs << "frame_0" << cv::Mat(108, 1, CV_32F, cv::Scalar(5.0f));
   }
   const std::filesystem::path studio = StereoStudio(dir);
-  const testing::CommandResult r =
-      Import("--out " + (dir / "s").string() + " --studio " + studio.string() + " --opencv-multiview cam_9 " +
-             json.string());
+  const testing::CommandResult r = Import("--out " + (dir / "s").string() + " --studio " + studio.string() +
+                                          " --opencv-multiview cam_9 " + json.string());
   ExpectOneLine(r, studio.string() + ": camera 'cam_9' (" + json.string() +
                        ") is not a witness or principal camera of the studio");
 }

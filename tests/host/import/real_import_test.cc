@@ -7,6 +7,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include <yaml-cpp/yaml.h>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -15,7 +16,6 @@
 #include <optional>
 #include <set>
 #include <tuple>
-#include <yaml-cpp/yaml.h>
 
 #include "common/geometry/rotation.h"
 #include "common/io/calibration_file.h"
@@ -76,8 +76,8 @@ void PoseDifference(const Rigid3d& T_a_b, const cv::Matx33d& R, const cv::Vec3d&
 // The stereo pair.
 
 struct OpenCvStereo {
-  cv::Matx33d K[2];        // calibrateCamera per camera
-  cv::Matx33d K_stereo[2]; // after stereoCalibrate (= K unless the intrinsics were free there)
+  cv::Matx33d K[2];         // calibrateCamera per camera
+  cv::Matx33d K_stereo[2];  // after stereoCalibrate (= K unless the intrinsics were free there)
   cv::Mat D[2];
   double rms[2] = {0, 0};
   cv::Matx33d R;  // x_right = R·x_left + T (stereoCalibrate's convention)
@@ -221,11 +221,11 @@ class RealStereoImport : public ::testing::Test {
     const Rigid3d T_right_left = CameraOf(c, "right").T_world_cam.Inverse() * CameraOf(c, "left").T_world_cam;
     double deg = 0, mm = 0;
     PoseDifference(T_right_left, cv.R, cv.T, &deg, &mm);
-    std::printf("    right from left: ours t (%.2f, %.2f, %.2f) mm; stereoCalibrate (%d views, RMS %.4f px) "
-                "t (%.2f, %.2f, %.2f) mm; difference %.4f deg, %.3f mm\n",
-                T_right_left.translation.x() * 1e3, T_right_left.translation.y() * 1e3,
-                T_right_left.translation.z() * 1e3, cv.views_both, cv.stereo_rms, cv.T[0] * 1e3, cv.T[1] * 1e3,
-                cv.T[2] * 1e3, deg, mm);
+    std::printf(
+        "    right from left: ours t (%.2f, %.2f, %.2f) mm; stereoCalibrate (%d views, RMS %.4f px) "
+        "t (%.2f, %.2f, %.2f) mm; difference %.4f deg, %.3f mm\n",
+        T_right_left.translation.x() * 1e3, T_right_left.translation.y() * 1e3, T_right_left.translation.z() * 1e3,
+        cv.views_both, cv.stereo_rms, cv.T[0] * 1e3, cv.T[1] * 1e3, cv.T[2] * 1e3, deg, mm);
     if (!check) return;
     EXPECT_LE(deg, 0.05);
     EXPECT_LE(mm, 0.5);
@@ -279,9 +279,9 @@ TEST_F(RealStereoImport, StudioFileGivesTheSameLog) {
                            "640, image_height: 480}}\n"
                            "pattern: {kind: chessboard, rows: 6, cols: 9, spacing_m: 0.025}\n";
   const std::filesystem::path other = *dir_ / "with-studio";
-  const testing::CommandResult r = Lightcap("import --out " + other.string() + " --studio " + studio.string() +
-                                            " --camera left " + (*dir_ / "left").string() + " --camera right " +
-                                            (*dir_ / "right").string());
+  const testing::CommandResult r =
+      Lightcap("import --out " + other.string() + " --studio " + studio.string() + " --camera left " +
+               (*dir_ / "left").string() + " --camera right " + (*dir_ / "right").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto bytes = [](const std::filesystem::path& p) {
     std::ifstream in(p, std::ios::binary);
@@ -368,14 +368,14 @@ TEST(RealMultiviewImport, ProcessesGiveTheLibraryFigures) {
     // As OpenCV's test (and the library-level one) compares them: rotations R_c_0, centres −Rᵀ·T in cam_0's frame.
     double deg = 0, mm = 0;
     PoseDifference(T_c_0, ref.R, ref.T, &deg, &mm);
-    mm = (T_c_0.Inverse().translation - Eigen::Vector3d(-(ref.R.t() * ref.T)[0], -(ref.R.t() * ref.T)[1],
-                                                        -(ref.R.t() * ref.T)[2]))
-             .norm() * 1e3;
+    mm = (T_c_0.Inverse().translation -
+          Eigen::Vector3d(-(ref.R.t() * ref.T)[0], -(ref.R.t() * ref.T)[1], -(ref.R.t() * ref.T)[2]))
+             .norm() *
+         1e3;
     const int k = ref.camera == std::string("cam_1") ? 1 : 2;
     const Rigid3d lib_T_c_0 = lib.estimate.T_world_cam[k].Inverse() * lib.estimate.T_world_cam[0];
-    std::printf("  %s vs OpenCV's reference: %.4f deg, centre %.3f mm; CLI vs library: %.2e deg, %.2e mm\n",
-                ref.camera, deg, mm,
-                RotationAngle(T_c_0.rotation, lib_T_c_0.rotation) * kRadToDeg,
+    std::printf("  %s vs OpenCV's reference: %.4f deg, centre %.3f mm; CLI vs library: %.2e deg, %.2e mm\n", ref.camera,
+                deg, mm, RotationAngle(T_c_0.rotation, lib_T_c_0.rotation) * kRadToDeg,
                 (T_c_0.translation - lib_T_c_0.translation).norm() * 1e3);
     // The same computation on the same numbers: only the file's 17-digit round trip separates them.
     EXPECT_LE(RotationAngle(T_c_0.rotation, lib_T_c_0.rotation) * kRadToDeg, 1e-9) << ref.camera;
