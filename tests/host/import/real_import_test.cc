@@ -260,6 +260,8 @@ TEST_F(RealStereoImport, ImportFindsThePatternInEveryView) {
   EXPECT_NE(import_->out.find("left: pattern found in 13 of 13 images\nright: pattern found in 13 of 13 images\n"),
             std::string::npos)
       << import_->out;
+  // Progress per camera on stderr (a pipe here: one line per finished camera, docs/cli.md "Progress").
+  EXPECT_EQ(import_->err, "left: detecting the pattern 13/13\nright: detecting the pattern 13/13\n");
   const LoggedViews views = ReadLoggedViews(Session());
   ASSERT_EQ(views.size(), 2u);
   for (const auto& [id, list] : views) {
