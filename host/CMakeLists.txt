@@ -6,7 +6,7 @@ lightcap_find(nlohmann_json DEBIAN nlohmann-json3-dev)
 lightcap_add_library(host_files
   SOURCES lights/lights_file_reader.cc lights/probe_views.cc lights/radiometric.cc lights/blob_detector.cc
           probe/probe_image.cc
-          register/hand_eye_file.cc serve/control_request.cc serve/control_client.cc
+          register/hand_eye_file.cc serve/control_request.cc serve/control_client.cc import/session_import.cc
   PUBLIC_DEPS lightcap::common opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
   PRIVATE_DEPS yaml-cpp cppzmq)
 if(NOT LIGHTCAP_BUILD_HOST)
@@ -37,7 +37,7 @@ lightcap_find(OpenCV DEBIAN libopencv-dev COMPONENTS photo)  # cv::createCalibra
 set(serve_sources serve/ingest.cc serve/status.cc serve/server.cc)
 lightcap_add_library(host
   SOURCES ${calib_sources} ${register_sources} ${report_sources} ${lights_sources} ${export_sources} ${probe_sources}
-          ${serve_sources} ${render_check_sources} import/session_import.cc
+          ${serve_sources} ${render_check_sources}
   PUBLIC_DEPS lightcap::common lightcap::host_files Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
   PRIVATE_DEPS yaml-cpp cppzmq lightcap::net)
 lightcap_add_executable(lightcap

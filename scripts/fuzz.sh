@@ -14,7 +14,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-${LIGHTCAP_FUZZ_SECONDS:-15}}
 shift || true
 readers=(studio session truth captures blobs response handeye_points calibration lights probe_poses hand_eye
-         radiometric serve_json control image blob_pixels scenario edge_config)
+         radiometric serve_json control image blob_pixels scenario edge_config multiview)
 targets=("$@")
 [[ ${#targets[@]} -gt 0 ]] || targets=(envelope record_log "${readers[@]}")
 jobs=${LIGHTCAP_FUZZ_JOBS:-2}

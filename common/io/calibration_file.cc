@@ -12,7 +12,7 @@
 #include <stdexcept>
 
 #include "common/base/error.h"
-#include "common/io/filestorage_shape.h"
+#include "common/io/filestorage_reader.h"
 #include "common/io/text_file.h"
 #include "common/io/yaml_reader.h"
 
@@ -200,33 +200,7 @@ class NodeReader {
   // An opencv-matrix of any numeric type with one channel, as CV_64F with finite entries.
   cv::Mat Matrix(const cv::FileNode& node, const std::string& field) const {
     Require(node, field);
-    cv::Mat m;
-    try {
-      if (node.isMap()) {
-        // OpenCV allocates rows x cols before it reads the data: a damaged size must not allocate gigabytes.
-        const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
-        if (!rows.isInt() || !cols.isInt()) Fail(field, "an opencv-matrix needs integer rows and cols");
-        const long long n = static_cast<long long>(static_cast<int>(rows)) * static_cast<int>(cols);
-        if (n <= 0 || n > static_cast<long long>(data.size())) {
-          Fail(field, "opencv-matrix rows x cols = " + std::to_string(n) + " but its data holds " +
-                          std::to_string(data.size()) + " values");
-        }
-        node >> m;
-      }
-    } catch (const cv::Exception& e) {
-      Fail(field, "not a readable opencv-matrix: " + e.err);
-    } catch (const std::length_error&) {  // OpenCV sizes its buffer from rows x cols before reading data
-      Fail(field, "not a readable opencv-matrix: its rows x cols do not fit in memory");
-    } catch (const std::bad_alloc&) {
-      Fail(field, "not a readable opencv-matrix: its rows x cols do not fit in memory");
-    }
-    if (m.empty()) Fail(field, "expected an opencv-matrix (rows, cols, dt, data)");
-    if (m.channels() != 1)
-      Fail(field, "expected a one-channel matrix, got " + std::to_string(m.channels()) + " channels");
-    cv::Mat m64;
-    m.convertTo(m64, CV_64F);
-    if (!cv::checkRange(m64)) Fail(field, "has non-finite values");
-    return m64;
+    return ReadFileStorageMatrix(node, file_, field);
   }
   // A 1 x n or n x 1 matrix as a vector.
   std::vector<double> Vector(const cv::FileNode& node, const std::string& field) const {
@@ -245,32 +219,6 @@ class NodeReader {
   std::string file_;
 };
 
-cv::FileStorage OpenForReading(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  const std::string text = ReadTextFile(path);
-  CheckFileStorageXmlShape(text, file);
-  CheckFileStorageYamlShape(text, file);
-  cv::FileStorage fs;
-  try {
-    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
-  } catch (const cv::Exception& e) {
-    // A parse error carries "<name>(<line>): <problem>" in func (memory mode: empty name).
-    const std::string& where = e.func;
-    const std::size_t open = where.find('('), close = where.find("): ");
-    if (open != std::string::npos && close != std::string::npos && close > open + 1) {
-      const std::string digits = where.substr(open + 1, close - open - 1);
-      if (digits.find_first_not_of("0123456789") == std::string::npos) {
-        throw InputError({file, std::stoi(digits), ""}, "FileStorage syntax error: " + where.substr(close + 3));
-      }
-    }
-    throw InputError({file, 0, ""},
-                     "not an OpenCV FileStorage file (YAML must begin with '%YAML:1.0'; JSON with "
-                     "'{'; XML with '<?xml'): " +
-                         e.err);
-  }
-  if (!fs.isOpened()) throw InputError({file, 0, ""}, "not an OpenCV FileStorage file");
-  return fs;
-}
 
 // K = [fx 0 cx; 0 fy cy; 0 0 1] and the model's distortion vector → params; `base` names the camera's node.
 CameraIntrinsics ReadIntrinsics(const NodeReader& r, const cv::FileNode& node, const std::string& base,
@@ -488,7 +436,7 @@ auto Guarded(const std::string& file, Parse parse) {
 }
 
 MultiCameraCalibration ReadCalibrationFile(const std::filesystem::path& path) {
-  return Guarded(path.string(), [&] { return ParseMulti(OpenForReading(path), path.string()); });
+  return Guarded(path.string(), [&] { return ParseMulti(OpenFileStorageForReading(path), path.string()); });
 }
 
 void WriteOpenCvCalibrationFile(const OpenCvCameraCalibration& calibration, const std::filesystem::path& path) {
@@ -522,14 +470,14 @@ void WriteOpenCvCalibrationFile(const OpenCvCameraCalibration& calibration, cons
 }
 
 OpenCvCameraCalibration ReadOpenCvCalibrationFile(const std::filesystem::path& path) {
-  return Guarded(path.string(), [&] { return ParseSingle(OpenForReading(path), path.string()); });
+  return Guarded(path.string(), [&] { return ParseSingle(OpenFileStorageForReading(path), path.string()); });
 }
 
 namespace {
 
 CameraIntrinsics ReadCameraIntrinsicsUnguarded(const std::filesystem::path& path, std::string_view camera_id) {
   const std::string file = path.string();
-  const cv::FileStorage fs = OpenForReading(path);
+  const cv::FileStorage fs = OpenFileStorageForReading(path);
   const cv::FileNode root = fs.root();
   if (!root.isMap()) {
     throw InputError({file, 0, ""}, "the top level must be a map of nodes (a lightcap or OpenCV calibration file)");

@@ -6,11 +6,14 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <map>
 #include <optional>
 #include <set>
+#include <stdexcept>
 
 #include "common/base/error.h"
+#include "common/io/filestorage_reader.h"
 #include "common/session/session_folder.h"
 #include "common/session/session_log.h"
 #include "common/studio/studio_yaml.h"
@@ -114,31 +117,32 @@ void FillFeatures(const ImportedCamera& cam, int view, const CalibrationPattern&
   }
 }
 
-// One camera's frames of an OpenCV multiview file: frame index → points.
-std::map<int, std::vector<Eigen::Vector2d>> ReadMultiviewFile(const std::filesystem::path& file,
-                                                              const CalibrationPattern& pattern) {
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(file.string(), cv::FileStorage::READ)) throw FileError(file, "cannot open the file");
-  } catch (const cv::Exception& e) {
-    throw FileError(file, "not an OpenCV FileStorage file (" + e.msg + ")");
-  }
+// The frame index of a node named frame_<digits>; nullopt for another name or an index beyond int.
+std::optional<int> FrameIndex(const std::string& key) {
+  if (key.rfind("frame_", 0) != 0 || key.size() == 6) return std::nullopt;
+  int index = 0;
+  const char* first = key.data() + 6;
+  const char* last = key.data() + key.size();
+  const auto [end, ec] = std::from_chars(first, last, index);
+  if (ec != std::errc() || end != last || index < 0) return std::nullopt;
+  return index;
+}
+
+// One camera's frames of an OpenCV multiview file: frame index → points. The file is opened and its matrices read
+// the way calibration files are (common/io/filestorage_reader.h: shapes OpenCV's parsers cannot take are refused
+// first, a matrix's size is checked before OpenCV allocates it).
+std::map<int, std::vector<Eigen::Vector2d>> ReadMultiviewFileUnguarded(const std::filesystem::path& file,
+                                                                       const CalibrationPattern& pattern) {
+  const cv::FileStorage fs = OpenFileStorageForReading(file);
+  const cv::FileNode root = fs.root();
+  if (!root.isMap()) throw FileError(file, "the top level must be a map of frame_<i> nodes");
   std::map<int, std::vector<Eigen::Vector2d>> frames;
   const int n = pattern.rows * pattern.cols;
-  for (const std::string& key : fs.root().keys()) {
-    if (key.rfind("frame_", 0) != 0) continue;
-    const std::string digits = key.substr(6);
-    if (digits.empty() || !std::all_of(digits.begin(), digits.end(), [](unsigned char c) { return std::isdigit(c); }))
-      continue;
-    cv::Mat m;
-    try {
-      fs[key] >> m;
-    } catch (const cv::Exception& e) {
-      throw FileError(file, key + ": not an opencv-matrix (" + e.msg + ")");
-    }
-    if (m.empty() || m.channels() != 1 || (m.depth() != CV_32F && m.depth() != CV_64F))
-      throw FileError(file, key + ": expected an opencv-matrix of floats");
-    m.convertTo(m, CV_64F);
+  for (const std::string& key : root.keys()) {
+    const std::optional<int> index = FrameIndex(key);
+    if (!index) continue;
+    if (frames.count(*index)) throw FileError(file, key + ": the frame appears twice");
+    cv::Mat m = ReadFileStorageMatrix(root[key], file.string(), key);
     m = m.reshape(1, 1);
     if (static_cast<int>(m.total()) != 2 * n) {
       throw FileError(file, key + ": " + std::to_string(m.total() / 2) + " points, the " + PatternText(pattern) +
@@ -146,12 +150,22 @@ std::map<int, std::vector<Eigen::Vector2d>> ReadMultiviewFile(const std::filesys
     }
     std::vector<Eigen::Vector2d> points;
     for (int i = 0; i < n; ++i) points.emplace_back(m.at<double>(2 * i), m.at<double>(2 * i + 1));
-    for (const Eigen::Vector2d& p : points)
-      if (!p.allFinite()) throw FileError(file, key + ": a point is not finite");
-    frames[std::stoi(digits)] = std::move(points);
+    frames[*index] = std::move(points);
   }
   if (frames.empty()) throw FileError(file, "no frame_<i> node: not an OpenCV multiview detection file");
   return frames;
+}
+
+// The same; what OpenCV's node accessors still throw becomes an input error naming the file.
+std::map<int, std::vector<Eigen::Vector2d>> ReadMultiviewFile(const std::filesystem::path& file,
+                                                              const CalibrationPattern& pattern) {
+  try {
+    return ReadMultiviewFileUnguarded(file, pattern);
+  } catch (const cv::Exception& e) {
+    throw FileError(file, "FileStorage could not read a node (damaged file?): " + e.err);
+  } catch (const std::length_error&) {
+    throw FileError(file, "FileStorage could not read a node: a stored length is out of range (damaged file?)");
+  }
 }
 
 }  // namespace

@@ -5,7 +5,8 @@
 #    reader of tests/fuzz/reader_contract.h (one source, reader_fuzz.cc, its check chosen by a definition).
 #  - the ordinary build with tests: fuzz_reader_contract_test runs every committed seed through every reader.
 set(_lightcap_fuzz_common_readers studio session truth captures blobs response handeye_points calibration)
-set(_lightcap_fuzz_host_readers lights probe_poses hand_eye radiometric serve_json control image blob_pixels)
+set(_lightcap_fuzz_host_readers lights probe_poses hand_eye radiometric serve_json control image blob_pixels
+                                 multiview)
 set(_lightcap_fuzz_checks_studio CheckStudio)
 set(_lightcap_fuzz_checks_session CheckSession)
 set(_lightcap_fuzz_checks_truth CheckTruth)
@@ -24,6 +25,7 @@ set(_lightcap_fuzz_checks_image CheckImage)
 set(_lightcap_fuzz_checks_blob_pixels CheckBlobPixels)
 set(_lightcap_fuzz_checks_scenario CheckScenario)
 set(_lightcap_fuzz_checks_edge_config CheckEdgeConfig)
+set(_lightcap_fuzz_checks_multiview CheckMultiview)
 
 if(NOT LIGHTCAP_FUZZ)
   lightcap_add_test(fuzz_reader_contract_test

@@ -11,6 +11,7 @@
 
 #include "common/camera/kannala_brandt.h"
 #include "common/session/probe_files.h"
+#include "host/import/session_import.h"
 #include "host/lights/blob_detector.h"
 #include "host/lights/lights_file.h"
 #include "host/lights/probe_views.h"
@@ -218,6 +219,34 @@ Verdict CheckBlobPixels(std::string_view bytes) {
     for (size_t i = 0; i < mask.total() && i < raw.size(); ++i) mask.data[i] = raw[i] & 0x80 ? 255 : 0;
   }
   return RunReader("pixels", [&] { return DetectAndWrite(hdr, mask, "pixels"); });
+}
+
+// An OpenCV multiview detection file as `lightcap import --opencv-multiview` reads it (the file name by its first
+// byte, as calibration files; a 2 x 3 pattern, 6 points a frame, so that valid frames are within the fuzzer's
+// reach): accepted, every frame has the pattern's points, finite; or an InputError naming the file. (No writer: the
+// format is OpenCV's, lightcap only reads it.)
+Verdict CheckMultiview(std::string_view bytes) {
+  const size_t at = bytes.find_first_not_of(" \t\r\n");
+  const char c = at == std::string_view::npos ? ' ' : bytes[at];
+  const std::string name = std::string("cam") + (c == '<' ? ".xml" : c == '{' ? ".json" : ".yaml");
+  const fs::path path = WriteScratch(name, bytes);
+  CalibrationPattern pattern;
+  pattern.rows = 2;
+  pattern.cols = 3;
+  pattern.spacing_m = 0.02;
+  pattern.circle_diameter_m = 0.01;
+  return RunReader(name, [&] {
+    const std::vector<import::ImportedCamera> cams = import::ReadOpenCvMultiview({{"c0", path}}, pattern, 640, 480);
+    if (cams.size() != 1) return Verdict("not one camera");
+    if (cams[0].NumFound() == 0) return Verdict("a file without a frame accepted");
+    for (const PatternDetection& d : cams[0].views) {
+      if (!d.found) return Verdict("a view of the only camera without its frame");
+      if (d.image_points.size() != 6 || d.point_ids.size() != 6) return Verdict("a frame without the pattern's 6 points");
+      for (const Eigen::Vector2d& p : d.image_points)
+        if (!p.allFinite()) return Verdict("a point is not finite");
+    }
+    return Verdict();
+  });
 }
 
 }  // namespace lightcap::fuzz

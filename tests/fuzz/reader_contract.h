@@ -110,6 +110,8 @@ Verdict CheckServeJson(std::string_view bytes);
 Verdict CheckControlRequest(std::string_view bytes);
 Verdict CheckImage(std::string_view bytes);
 Verdict CheckBlobPixels(std::string_view bytes);
+// host/import: an OpenCV multiview detection file (lightcap import).
+Verdict CheckMultiview(std::string_view bytes);
 // sim/: a scenario file. edge/: edge.yaml.
 Verdict CheckScenario(std::string_view bytes);
 Verdict CheckEdgeConfig(std::string_view bytes);

@@ -33,6 +33,7 @@ const std::vector<Reader>& Readers() {
       {"serve_json", CheckServeJson},    {"control", CheckControlRequest},
       {"image", CheckImage},             {"blob_pixels", CheckBlobPixels},
       {"scenario", CheckScenario},       {"edge_config", CheckEdgeConfig},
+      {"multiview", CheckMultiview},
   };
   return readers;
 }

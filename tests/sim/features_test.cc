@@ -4,11 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <numbers>
+#include <vector>
 
 #include "common/session/probe_files.h"
 #include "common/session/session_log.h"
@@ -98,13 +102,45 @@ TEST_F(NoiseFreeSession, PatternPointsEqualOpenCvProjectPoints) {
   EXPECT_GT(detections["principal"], 5);
 }
 
-TEST_F(NoiseFreeSession, MarkersOfStillFramesEqualOpenCvProjectPoints) {
+// The silhouette of a sphere (camera frame centre c, radius r) through OpenCV: the tangent cone's boundary circle
+// (centre c·(1 − r²/|c|²), radius r·√(1 − r²/|c|²), normal c) sampled at `n` points, cv::projectPoints, and the
+// polygon's shoelace area centroid — independent of lightcap's ProjectSphere (common/camera/sphere_image.h).
+cv::Point2d OpenCvSilhouetteCentroid(const Eigen::Vector3d& c, double r, const CameraIntrinsics& k, int n) {
+  const double q = 1.0 - r * r / c.squaredNorm();
+  const Eigen::Vector3d centre = c * q, axis = c.normalized();
+  const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
+  std::vector<cv::Point3d> rim;
+  for (int i = 0; i < n; ++i) {
+    const double t = 2.0 * M_PI * i / n;
+    const Eigen::Vector3d p = centre + r * std::sqrt(q) * (std::cos(t) * u + std::sin(t) * v);
+    rim.emplace_back(p.x(), p.y(), p.z());
+  }
+  std::vector<cv::Point2d> image;
+  cv::projectPoints(rim, cv::Mat::zeros(3, 1, CV_64F), cv::Mat::zeros(3, 1, CV_64F), CameraMatrix(k), Distortion(k),
+                    image);
+  double area = 0, cx = 0, cy = 0;
+  for (int i = 0; i < n; ++i) {
+    const cv::Point2d& a = image[i];
+    const cv::Point2d& b = image[(i + 1) % n];
+    const double w = a.x * b.y - b.x * a.y;
+    area += w, cx += (a.x + b.x) * w, cy += (a.y + b.y) * w;
+  }
+  return {cx / (3.0 * area), cy / (3.0 * area)};
+}
+
+// A still rig's marker detections are its spheres' silhouette centroids (what a detector measures; sim/observation.h)
+// as OpenCV computes them at 2048 outline points. Tolerance 2e-5 of the marker's radius: the simulator's 128-point
+// polygon is off the curve's centroid by O(1/n²) of the radius (sphere_image.h; measured here at most 5e-6 of it,
+// 1.0e-4 px for the largest, 25 px radius markers near the distorted image edges). The centroids
+// lie measurably off the centres' projections (more than 0.01 px somewhere), so a centre passed for a centroid fails.
+TEST_F(NoiseFreeSession, MarkersOfStillFramesEqualOpenCvSilhouetteCentroids) {
   const session::Truth truth = session::ReadTruth(Paths().TruthYaml());
   const Studio studio = session::ReadSessionStudio(Paths());
   std::map<std::string, std::string> camera_of_unit;
   session::SessionLogReader reader(Paths());
   v1::SessionRecord record;
   int checked = 0;
+  double largest_offset = 0, worst_ratio = 0;
   while (reader.Next(&record)) {
     if (!record.has_envelope()) continue;
     const v1::Envelope& e = record.envelope();
@@ -117,26 +153,34 @@ TEST_F(NoiseFreeSession, MarkersOfStillFramesEqualOpenCvProjectPoints) {
       if (t >= p.window_begin_ns && t <= p.window_end_ns) still = &p;
     }
     if (still == nullptr) continue;  // the rig moves: checked by RigPoseAt's test
+    std::vector<cv::Point2d> expected, centres;
     std::vector<cv::Point3d> markers;
     for (const RigMarker& m : studio.rig->markers) {
-      const Eigen::Vector3d p = still->T_world_rig * m.position_rig_m;
-      markers.emplace_back(p.x(), p.y(), p.z());
+      const Eigen::Vector3d c = cam->T_world_cam->Inverse() * (still->T_world_rig * m.position_rig_m);
+      expected.push_back(OpenCvSilhouetteCentroid(c, 0.5 * m.diameter_m, cam->intrinsics, 2048));
+      markers.emplace_back(c.x(), c.y(), c.z());
     }
-    cv::Mat rvec, tvec;
-    RvecTvec(cam->T_world_cam->Inverse(), &rvec, &tvec);
-    std::vector<cv::Point2d> expected;
-    cv::projectPoints(markers, rvec, tvec, CameraMatrix(cam->intrinsics), Distortion(cam->intrinsics), expected);
+    cv::projectPoints(markers, cv::Mat::zeros(3, 1, CV_64F), cv::Mat::zeros(3, 1, CV_64F),
+                      CameraMatrix(cam->intrinsics), Distortion(cam->intrinsics), centres);
     for (const v1::MarkerDetection& d : e.features().markers()) {
       double best = 1e300;
+      std::size_t which = 0;
       for (std::size_t i = 0; i < expected.size(); ++i) {
         if (studio.rig->markers[i].color_class != d.color_class()) continue;
-        best = std::min(best, std::hypot(d.x() - expected[i].x, d.y() - expected[i].y));
+        const double dist = std::hypot(d.x() - expected[i].x, d.y() - expected[i].y);
+        if (dist < best) best = dist, which = i;
       }
-      EXPECT_LE(best, kProjectionTolerancePx) << cam->id << " " << d.color_class();
+      const double radius_px = std::sqrt(d.area_px() / M_PI);
+      worst_ratio = std::max(worst_ratio, best / radius_px);
+      EXPECT_LE(best, 2e-5 * radius_px) << cam->id << " " << d.color_class() << " radius " << radius_px;
+      largest_offset = std::max(largest_offset, std::hypot(expected[which].x - centres[which].x,
+                                                           expected[which].y - centres[which].y));
       ++checked;
     }
   }
   EXPECT_GT(checked, 1000);
+  EXPECT_GT(largest_offset, 0.01);
+  std::printf("worst discrepancy / radius %.3g, largest centroid offset %.3f px\n", worst_ratio, largest_offset);
 }
 
 TEST_F(NoiseFreeSession, BlobCentroidsEqualOpenCvFisheyeProjectPoints) {
