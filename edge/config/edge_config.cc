@@ -49,7 +49,7 @@ SourceConfig ReadSource(const YamlNode& node) {
         s.level = static_cast<SourceLevel>(level->AsChoice({"images", "features"}));
       }
       if (s.level == SourceLevel::kImages) {
-        for (const char* key : {"speed", "time_origin_ns"}) {
+        for (const char* key : {"speed", "time_origin_ns", "time_origin_file"}) {
           if (auto v = node.Optional(key)) v->Fail("only with level: features");
         }
         node.CheckKeys({"kind", "scenario", "camera", "level", "fps", "frame_limit", "start_frame", "pixel_format"});
@@ -57,9 +57,14 @@ SourceConfig ReadSource(const YamlNode& node) {
         for (const char* key : {"fps", "start_frame", "pixel_format"}) {
           if (auto v = node.Optional(key)) v->Fail("only with level: images (features are paced by speed)");
         }
-        node.CheckKeys({"kind", "scenario", "camera", "level", "speed", "time_origin_ns", "frame_limit"});
+        node.CheckKeys(
+            {"kind", "scenario", "camera", "level", "speed", "time_origin_ns", "time_origin_file", "frame_limit"});
         if (auto speed = node.Optional("speed")) s.speed = speed->AsDoubleInRange(0.001, 10000.0);
         if (auto origin = node.Optional("time_origin_ns")) s.time_origin_ns = AsNonNegativeInt64(*origin);
+        if (auto file = node.Optional("time_origin_file")) {
+          if (s.time_origin_ns != 0) file->Fail("give time_origin_ns or time_origin_file, not both");
+          s.time_origin_file = file->AsNonEmptyString();
+        }
       }
       s.scenario = node.Required("scenario").AsNonEmptyString();
       s.camera = node.Required("camera").AsNonEmptyString();

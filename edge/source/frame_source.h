@@ -54,6 +54,9 @@ struct SourceConfig {
   SourceLevel level = SourceLevel::kImages;       // synthetic: rendered images or the simulator's features
   double speed = 1.0;          // synthetic features: the scenario timeline runs this many times faster than the wall
   int64_t time_origin_ns = 0;  // synthetic features: CLOCK_REALTIME ns when Timeline::start_ns is due (0 = at Start)
+  // synthetic features, instead of time_origin_ns: a file to wait for that holds the origin (written by whoever
+  // starts the scenario, e.g. lightcap demo once every unit is connected); no frame until it exists.
+  std::string time_origin_file;
 };
 
 enum class SourceStatus {

@@ -5,6 +5,10 @@
 // 3. `lightcap serve` (a child process) binds tcp://127.0.0.1; one `lightcap-edge` per witness camera plus one on
 //    the principal camera's feed, each streaming its camera's features of the scenario (source synthetic, level
 //    features) at `speed` times real time from a shared time origin.
+//    The start handshake: the units are spawned without an origin (edge.yaml source.time_origin_file, a file they
+//    wait for); the demo asks serve to begin the calibration phase, which serve does once every expected unit is
+//    connected (or after --start-timeout, naming the missing ones); only then is the origin written, shortly
+//    ahead. So a unit that is slow to come up delays the scenario instead of missing its first views.
 // 4. The demo is the operator: it begins and ends every phase and marks every probe capture and hand-eye station
 //    through the control endpoint at the scenario's times, exactly as an operator's tool would.
 // 5. The units end with the scenario; the host stops; the offline pipeline runs on the recorded session.
@@ -28,7 +32,6 @@
 #include "host/serve/control_client.h"
 #include "host/serve/status.h"
 #include "sim/default_scenario.h"
-#include "sim/features.h"
 #include "sim/scenario.h"
 #include "sim/session_writer.h"
 #include "sim/studio_generator.h"
@@ -42,15 +45,20 @@ struct DemoArgs {
   std::string out = "out/demo";
   std::string scenario;
   double speed = 4.0;
-  double start_delay_s = 4.0;
+  double start_timeout_s = 120.0;
 };
+
+// The origin is this far ahead of the moment every unit is connected: the units look for the origin file every
+// 20 ms and apply the phase's SetMode within a poll (50 ms); the first frame comes 0.4 s (scenario) after the
+// phase's begin anyway.
+constexpr double kOriginLeadS = 0.5;
 
 // One scheduled operator action at scenario time t_ns.
 struct Action {
   int64_t t_ns;
   nlohmann::json request;
   std::string label;
-  bool at_once = false;  // sent as soon as the units start (the first phase's begin), not at t_ns
+  bool at_once = false;  // the first phase's begin: the start handshake, sent before the origin exists
 };
 
 std::vector<Action> Schedule(const sim::GeneratedStudio& g, const sim::Scenario& s) {
@@ -59,9 +67,9 @@ std::vector<Action> Schedule(const sim::GeneratedStudio& g, const sim::Scenario&
   // the simulator leaves between phases, where no unit produces a frame.
   const int64_t before = 4 * kNsPerS / 10, after = 3 * kNsPerS / 10;
   std::vector<Action> a;
-  // The first phase (calibration) is asked for as soon as the units start, like a crew that switches the phase on
-  // and waits for every unit on the status line before it shows the pattern: the host begins it once every unit is
-  // connected, at the latest at its scenario time (the demo sets the wait). Later phases begin at their time.
+  // The first phase (calibration) is asked for as soon as the units are spawned, like a crew that switches the
+  // phase on and waits for every unit on the status line before it shows the pattern: the host begins it once
+  // every unit is connected, and the scenario clock starts then (StartHandshake). Later phases begin at their time.
   const auto phase = [&](int64_t begin_ns, int64_t end_ns, const char* name) {
     a.push_back({begin_ns - before, {{"op", "phase"}, {"phase", name}, {"action", "begin"}, {"wait_s", 0}},
                  std::string(name) + " begins", a.empty()});
@@ -90,11 +98,12 @@ std::vector<Action> Schedule(const sim::GeneratedStudio& g, const sim::Scenario&
 }
 
 std::string EdgeYaml(const std::string& unit, const std::string& camera, const std::filesystem::path& scenario,
-                     const std::string& endpoint, const std::filesystem::path& keys, double speed, int64_t origin) {
+                     const std::string& endpoint, const std::filesystem::path& keys, double speed,
+                     const std::filesystem::path& origin_file) {
   return "format: lightcap.edge/1\nunit_id: " + unit + "\ncamera_id: " + camera +
          "\nmode: idle\nsource:\n  kind: synthetic\n  level: features\n  scenario: " + scenario.string() +
-         "\n  camera: " + camera + "\n  speed: " + std::to_string(speed) + "\n  time_origin_ns: " +
-         std::to_string(origin) + "\nhost:\n  endpoint: " + endpoint + "\n  curve:\n    secret_key_file: " +
+         "\n  camera: " + camera + "\n  speed: " + std::to_string(speed) + "\n  time_origin_file: " +
+         origin_file.string() + "\nhost:\n  endpoint: " + endpoint + "\n  curve:\n    secret_key_file: " +
          (keys / (unit + ".key")).string() + "\n    public_key_file: " + (keys / (unit + ".pub")).string() +
          "\n    server_public_key_file: " + (keys / "host.pub").string() + "\ndelivery:\n  drain_timeout_s: 5\n";
 }
@@ -113,6 +122,56 @@ nlohmann::json WaitForServe(const std::filesystem::path& session, pid_t serve_pi
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   throw InputError("demo: lightcap serve did not start within 20 s");
+}
+
+std::string UnitList(const nlohmann::json& names) {
+  std::string list;
+  for (const nlohmann::json& n : names) list += (list.empty() ? "" : ", ") + n.get<std::string>();
+  return list;
+}
+
+void PrintPhaseReply(const std::string& label, const nlohmann::json& reply, size_t units) {
+  std::string detail;
+  if (reply.contains("units_missing")) {
+    const nlohmann::json& missing = reply["units_missing"];
+    detail = missing.empty() ? " (all " + std::to_string(units) + " units connected)"
+                             : " without " + std::to_string(missing.size()) + " units (not connected: " +
+                                   UnitList(missing) + "; they join late)";
+  }
+  std::printf("   phase %s%s\n", label.c_str(), detail.c_str());
+  std::fflush(stdout);
+}
+
+// The start handshake: asks serve to begin the first phase once every expected unit is connected (at most
+// timeout_s), then writes the scenario's origin, kOriginLeadS ahead, into the file every unit waits for. Returns
+// the origin. A refused begin is counted in *failures; the origin is written anyway, so that the units run out.
+int64_t StartHandshake(const std::string& control, const Action& first, size_t units, double timeout_s,
+                       const std::filesystem::path& origin_file, int* failures) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::printf("   waiting for the %zu units to connect to serve (at most %.0f s)\n", units, timeout_s);
+  std::fflush(stdout);
+  nlohmann::json request = first.request;
+  request["wait_s"] = timeout_s;
+  const nlohmann::json reply =
+      serve::ControlRequest(control, request, 10000 + static_cast<int>(timeout_s * 1000));
+  const double waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const nlohmann::json missing = reply.value("units_missing", nlohmann::json::array());
+  if (!reply.value("ok", false)) {
+    ++*failures;
+    std::fprintf(stderr, "demo: %s: %s\n", first.label.c_str(), reply.value("error", std::string("?")).c_str());
+    std::printf("   the scenario starts after %.1f s without knowing who is connected (see above)\n", waited_s);
+  } else {
+    PrintPhaseReply(first.label, reply, units);
+    if (missing.empty())
+      std::printf("   the scenario starts when all %zu units are connected: after %.1f s\n", units, waited_s);
+    else
+      std::printf("   the scenario starts without %zu of %zu units after %.1f s (not connected: %s)\n",
+                  missing.size(), units, waited_s, UnitList(missing).c_str());
+  }
+  std::fflush(stdout);
+  const int64_t origin = wire::RealtimeNowNs() + static_cast<int64_t>(kOriginLeadS * 1e9);
+  WriteTextFileAtomically(origin_file, std::to_string(origin) + "\n");
+  return origin;
 }
 
 int Demo(const DemoArgs& a) {
@@ -138,15 +197,6 @@ int Demo(const DemoArgs& a) {
   options.replace_existing = true;
   options.write_log = false;
   const sim::SimulationSummary summary = sim::WriteSession(scenario, options, session);
-  // Every unit's source loads the scenario and simulates its features once at its start
-  // (sim/edge_sources/synthetic_features_source.cc): what that takes here; on C cores N units are up after
-  // ≈ N·that/C.
-  const auto t_sim = std::chrono::steady_clock::now();
-  {
-    const sim::GeneratedStudio g = sim::GenerateStudio(sim::LoadScenario(scenario_file));
-    (void)sim::SimulateFeatures(scenario, g, session::SimulationLevel::kFeatures);
-  }
-  const double simulation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_sim).count();
   std::printf("   simulated studio: %d witness cameras, %d views, %d probes, %d lamps (the log is recorded live)\n",
               summary.witness_cameras, summary.views, summary.captures, summary.lamps);
 
@@ -172,17 +222,8 @@ int Demo(const DemoArgs& a) {
   const nlohmann::json serve_info = WaitForServe(session, serve_pid);
   const std::string control = serve_info["control_endpoint"], data = serve_info["data_endpoint"];
 
-  // The scenario starts once the units can be up: --start-delay, or longer where they need it (×2 and 2 s for
-  // process start and the CURVE handshake on a loaded machine, at least 1.2 s per unit and core: 17 units of the
-  // large studio came up in 11-18 s on 2 busy cores, far more than their simulation's 0.25 s each).
-  const double cores = std::max(1u, std::thread::hardware_concurrency());
-  const double per_unit_s = std::max(1.2, 2.0 * simulation_s);  // measured: ≈ 2 s of CPU per unit on a busy machine
-  const double bring_up_s = per_unit_s * static_cast<double>(units.size()) * 2.0 / cores + 2.0;
-  const double start_delay_s = std::max(a.start_delay_s, bring_up_s);
-  if (start_delay_s > a.start_delay_s)
-    std::printf("   the scenario starts in %.1f s: %zu units each simulate it (%.2f s here) on %.0f cores\n", start_delay_s,
-                units.size(), simulation_s, cores);
-  const int64_t origin = wire::RealtimeNowNs() + static_cast<int64_t>(start_delay_s * 1e9);
+  // The units wait for their origin in this file (keys/ was emptied above, so there is none yet).
+  const std::filesystem::path origin_file = std::filesystem::absolute(keys / "time_origin_ns");
   const double duration_s = static_cast<double>(generated.timeline.end_ns - generated.timeline.start_ns) * 1e-9;
   std::printf("== %zu edge units: lightcap-edge, source synthetic (features), %.0f s of scenario at %gx → %.0f s\n",
               units.size(), duration_s, a.speed, duration_s / a.speed);
@@ -190,25 +231,22 @@ int Demo(const DemoArgs& a) {
   for (const auto& [unit, camera] : units) {
     const std::filesystem::path config = keys / (unit + ".yaml");
     WriteTextFileAtomically(
-        config, EdgeYaml(unit, camera, scenario_file, data, std::filesystem::absolute(keys), a.speed, origin));
+        config, EdgeYaml(unit, camera, scenario_file, data, std::filesystem::absolute(keys), a.speed, origin_file));
     unit_pids.emplace_back(unit, Spawn(edge, {"--config", config.string()}, logs / (unit + ".log")));
   }
+  const std::vector<Action> schedule = Schedule(generated, scenario);
+  int failures = 0;
+  const int64_t origin = StartHandshake(control, schedule.front(), units.size(), a.start_timeout_s, origin_file,
+                                        &failures);
 
   // The operator: phases and captures at their scenario times, mapped onto the shared origin.
   const auto wall_of = [&](int64_t t_ns) {
     return origin + static_cast<int64_t>(static_cast<double>(t_ns - generated.timeline.start_ns) / a.speed);
   };
-  int failures = 0;
   int64_t next_progress = 0;
-  for (const Action& scheduled : Schedule(generated, scenario)) {
-    Action action = scheduled;
-    int timeout_ms = 10000;
-    if (action.at_once) {  // the host begins it when every unit is connected, at the latest at its time
-      const double wait_s = std::max(0.0, static_cast<double>(wall_of(action.t_ns) - wire::RealtimeNowNs()) * 1e-9);
-      action.request["wait_s"] = wait_s;
-      timeout_ms += static_cast<int>(wait_s * 1000);
-    }
-    for (int64_t now = wire::RealtimeNowNs(); !action.at_once && now < wall_of(action.t_ns); now = wire::RealtimeNowNs()) {
+  for (const Action& action : schedule) {
+    if (action.at_once) continue;  // sent by StartHandshake
+    for (int64_t now = wire::RealtimeNowNs(); now < wall_of(action.t_ns); now = wire::RealtimeNowNs()) {
       if (now >= next_progress) {
         const nlohmann::json s = serve::ControlRequest(control, {{"op", "status"}})["status"];
         std::printf("   %s\n", serve::StatusLine(s).c_str());
@@ -217,21 +255,12 @@ int Demo(const DemoArgs& a) {
       }
       std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(wall_of(action.t_ns) - now, 50'000'000)));
     }
-    const nlohmann::json reply = serve::ControlRequest(control, action.request, timeout_ms);
+    const nlohmann::json reply = serve::ControlRequest(control, action.request, 10000);
     if (!reply.value("ok", false)) {
       ++failures;
       std::fprintf(stderr, "demo: %s: %s\n", action.label.c_str(), reply.value("error", std::string("?")).c_str());
     } else if (action.request["op"] == "phase") {
-      std::string detail;
-      if (reply.contains("units_missing")) {
-        const nlohmann::json& missing = reply["units_missing"];
-        detail = missing.empty() ? " (all " + std::to_string(units.size()) + " units connected)"
-                                 : " without " + std::to_string(missing.size()) + " units (not connected:";
-        for (size_t i = 0; i < missing.size(); ++i) detail += (i ? ", " : " ") + missing[i].get<std::string>();
-        if (!missing.empty()) detail += "; they join late)";
-      }
-      std::printf("   phase %s%s\n", action.label.c_str(), detail.c_str());
-      std::fflush(stdout);
+      PrintPhaseReply(action.label, reply, units.size());
     }
   }
   // The units end with the scenario and drain; then the host stops.
@@ -291,10 +320,10 @@ void RegisterDemoCommand(CLI::App& app, CommandAction* action) {
   cmd->add_option("--scenario", args->scenario, "scenario file (default: the built-in sim/scenarios/default.yaml)");
   cmd->add_option("--speed", args->speed, "scenario seconds per wall-clock second (default 4)")
       ->check(CLI::Range(0.1, 20.0));
-  cmd->add_option("--start-delay", args->start_delay_s,
-                  "at least this many seconds for the units to start before the scenario does (default 4; more "
-                  "when many units must each simulate the scenario)")
-      ->check(CLI::Range(0.5, 60.0));
+  cmd->add_option("--start-timeout", args->start_timeout_s,
+                  "the scenario starts once every unit is connected to serve, at the latest after this many seconds "
+                  "(then without the missing units, named; default 120)")
+      ->check(CLI::Range(1.0, 3600.0));
   cmd->callback([args, action] { *action = [args] { return Demo(*args); }; });
 }
 

@@ -4,18 +4,27 @@
 //
 // Start() runs sim::SimulateFeatures(scenario, GenerateStudio(scenario), kFeatures) once (a second or two for the
 // default studio) and keeps this unit's FeatureFrames only. The frame of scenario time t (the true capture time)
-// is due at wall time origin + (t − Timeline::start_ns)/speed, origin = source.time_origin_ns (CLOCK_REALTIME) or
-// the end of Start(); frames already due come at once (catch-up). Each Frame carries no pixels, only the
+// is due at wall time origin + (t − Timeline::start_ns)/speed, origin = source.time_origin_ns (CLOCK_REALTIME), or
+// the integer in source.time_origin_file once that file exists (Next() looks every 20 ms and hands out nothing
+// before: the start handshake of lightcap demo, which writes it once every unit is connected to serve), or the end
+// of Start(); frames already due come at once (catch-up). Each Frame carries no pixels, only the
 // simulator's FeatureFrame unchanged in Frame::features, and capture_timestamp_ns = the simulator's value: this
 // source's sensor clock is the scenario's clock (true time + the unit's simulated clock offset), not the wall
 // clock. The simulator's hellos and heartbeats are skipped (the unit makes its own), and its message_loss is set to
 // 0: every frame is handed out, losses are the real network's. After the last frame the source ends (kEnd).
+//
+// Test hook: LIGHTCAP_SIM_SLOW_START=CAMERA:SECONDS (camera id or unit id) makes that camera's Start() take SECONDS
+// longer, a unit that comes up late (tests/e2e/demo_test.cc).
 #include <time.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <thread>
 
 #include "common/base/error.h"
 #include "common/session/session_folder.h"
@@ -46,6 +55,7 @@ class SyntheticFeaturesSource final : public FrameSource {
         stream_unit_id_(std::move(stream_unit_id)) {}
 
   bool Start(std::string* why) override {
+    if (!SlowStart(why)) return false;
     try {
       // GenerateStudio does not read message_loss: generated_ is that of this scenario too.
       sim::Scenario scenario = scenario_;
@@ -73,13 +83,22 @@ class SyntheticFeaturesSource final : public FrameSource {
              "'";
       return false;
     }
-    origin_ns_ = config_.time_origin_ns != 0 ? config_.time_origin_ns : wire::RealtimeNowNs();
+    origin_ns_ = config_.time_origin_ns != 0         ? config_.time_origin_ns
+                 : !config_.time_origin_file.empty() ? 0  // read in Next() once the file exists
+                                                     : wire::RealtimeNowNs();
     return true;
   }
 
-  SourceStatus Next(Frame* frame, int timeout_ms, std::string*) override {
+  SourceStatus Next(Frame* frame, int timeout_ms, std::string* why) override {
     if (next_ >= frames_.size() || (config_.frame_limit != 0 && next_ >= config_.frame_limit)) {
       return SourceStatus::kEnd;
+    }
+    if (origin_ns_ == 0) {
+      if (!ReadOriginFile(why)) return SourceStatus::kError;
+      if (origin_ns_ == 0) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(std::clamp(timeout_ms, 0, 20)));
+        return SourceStatus::kTimeout;
+      }
     }
     Pending& pending = frames_[next_];
     const int64_t due_ns = DueNs(pending.true_ns);
@@ -128,6 +147,41 @@ class SyntheticFeaturesSource final : public FrameSource {
     int64_t capture_ns = 0;  // the simulator's capture_timestamp_ns: true time + the unit's clock offset
     v1::FeatureFrame features;
   };
+
+  // source.time_origin_file: absent → origin_ns_ stays 0 (not yet); present → its integer (CLOCK_REALTIME ns > 0).
+  // The writer renames it into place (WriteTextFileAtomically), so a file that exists is whole.
+  bool ReadOriginFile(std::string* why) {
+    std::ifstream in(config_.time_origin_file);
+    if (!in) return true;
+    long long origin = 0;
+    std::string rest;
+    if (!(in >> origin) || origin <= 0 || (in >> rest)) {
+      *why = "synthetic source: " + config_.time_origin_file +
+             ": source.time_origin_file must hold one integer, the CLOCK_REALTIME ns of the timeline's start (> 0)";
+      return false;
+    }
+    origin_ns_ = origin;
+    return true;
+  }
+
+  // LIGHTCAP_SIM_SLOW_START=CAMERA:SECONDS: this camera's unit comes up SECONDS late (a test hook).
+  bool SlowStart(std::string* why) const {
+    const char* env = std::getenv("LIGHTCAP_SIM_SLOW_START");
+    if (env == nullptr || *env == '\0') return true;
+    const std::string value = env;
+    const size_t colon = value.rfind(':');
+    char* end = nullptr;
+    const double seconds = colon == std::string::npos ? -1.0 : std::strtod(value.c_str() + colon + 1, &end);
+    if (colon == std::string::npos || end == value.c_str() + colon + 1 || *end != '\0' || !(seconds >= 0.0) ||
+        seconds > 600.0) {
+      *why = "synthetic source: LIGHTCAP_SIM_SLOW_START='" + value + "': expected CAMERA:SECONDS (0-600)";
+      return false;
+    }
+    const std::string who = value.substr(0, colon);
+    if (who == camera_.id || who == stream_unit_id_ || who == config_.camera)
+      std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    return true;
+  }
 
   int64_t DueNs(int64_t true_ns) const {
     return origin_ns_ + std::llround(static_cast<double>(true_ns - timeline_start_ns_) / config_.speed);

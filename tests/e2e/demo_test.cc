@@ -8,8 +8,12 @@
 // misordered end record, missing captures) fails the registration or the estimate long before these bounds.
 #include <gtest/gtest.h>
 
+#include <yaml-cpp/yaml.h>
+
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
 
 #include "common/session/truth.h"
 #include "host/lights/light_compare.h"
@@ -51,6 +55,55 @@ TEST(Demo, DefaultStudioLiveEndToEndMeetsTheAcceptanceBounds) {
   for (const nlohmann::json& u : status["units"]) EXPECT_EQ(u.value("unit_messages_dropped", 0), 0) << u.dump();
   for (const char* f : {"out/lights.gltf", "out/lights.usda", "out/report.html", "out/probe_poses.yaml"})
     EXPECT_TRUE(std::filesystem::exists(session / f)) << f;
+}
+
+// The start handshake (issue 23): the scenario clock starts only once every unit is connected to serve. Unit
+// edge-w3 (camera w3) comes up 15 s late (LIGHTCAP_SIM_SLOW_START delays its source's start, before its hello):
+// beyond the fixed estimate the demo used to wait (2 × 7 units × 1.2 s / 2 cores + 2 s = 10.4 s here), after which
+// that unit missed the first views, the floor view among them. Now the scenario waits for it: it starts ≥ 15 s
+// after the units were spawned, nobody joins late, and every camera (w3 included) sent a frame for every view and
+// saw the floor view.
+TEST(Demo, AUnitThatComesUpLateDelaysTheScenarioAndMissesNoView) {
+  const std::filesystem::path out = testing::ScratchDir();
+  const testing::CommandResult r = testing::RunCommand("LIGHTCAP_SIM_SLOW_START=w3:15 " +
+                                                       std::string(LIGHTCAP_CLI_PATH) + " demo --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("phase calibration begins (all 7 units connected)"), std::string::npos) << r.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("the scenario starts when all 7 units are connected: after "
+                                                     "([0-9.]+) s")))
+      << r.out;
+  EXPECT_GE(std::stod(m[1]), 15.0) << "the scenario did not wait for the slow unit";
+  EXPECT_NE(r.out.find("found 4 of 4 lamps"), std::string::npos) << r.out;
+
+  const std::filesystem::path session = out / "session";
+  std::ifstream in(session / "status.json");
+  const nlohmann::json status = nlohmann::json::parse(in);
+  EXPECT_EQ(status["units"].size(), 7u);
+  EXPECT_EQ(status["missing"], 0);
+  EXPECT_TRUE(status["late_joins"].empty()) << status["late_joins"].dump();
+
+  const YAML::Node summary = YAML::LoadFile((session / "out/calibration_summary.yaml").string());
+  ASSERT_TRUE(summary["coverage"].IsSequence()) << "calibrate lists which camera sent a frame for which view";
+  std::set<std::string> cameras;
+  bool w3_listed = false;
+  for (const YAML::Node& c : summary["coverage"]) {
+    const std::string camera = c["camera"].as<std::string>();
+    cameras.insert(camera);
+    w3_listed |= camera == "w3";
+    EXPECT_EQ(c["no_frame"].as<int>(), 0) << camera << ": views missed";
+  }
+  EXPECT_TRUE(w3_listed);
+  EXPECT_EQ(summary["left_out"].size(), 0u);
+  bool floor_seen = false;
+  for (const YAML::Node& v : summary["views"]) {
+    if (!v["world_reference"] || !v["world_reference"].as<bool>()) continue;
+    floor_seen = true;
+    std::set<std::string> seen;
+    for (const YAML::Node& c : v["cameras"]) seen.insert(c.as<std::string>());
+    EXPECT_EQ(seen, cameras) << "the floor view is seen by every camera";
+  }
+  EXPECT_TRUE(floor_seen) << "a floor view placed the world";
 }
 
 }  // namespace

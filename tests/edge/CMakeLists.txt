@@ -32,7 +32,7 @@ target_compile_definitions(edge_daemon_test PRIVATE
 # FeatureFrames on the scenario clock, against the test receiver (native builds with the simulator only).
 if(LIGHTCAP_BUILD_SIM AND TARGET lightcap_sim)
   lightcap_add_test(edge_synthetic_features_test SOURCES synthetic_features_test.cc edge_process.cc
-                    DEPS lightcap::edge lightcap::net lightcap::sim LABELS edge)
+                    DEPS lightcap::edge lightcap::net lightcap::sim lightcap::sim_edge_sources LABELS edge)
   add_dependencies(edge_synthetic_features_test lightcap-edge lightcap-test-receiver)
   # Marker positions through real units (issue 24): rendered frames replayed by the files source (PNG in every
   # pixel format, YUV4MPEG2 of every chroma subsampling), against the exact silhouettes.

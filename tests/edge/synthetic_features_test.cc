@@ -17,6 +17,7 @@
 #include "common/wire/envelope.h"
 #include "edge/config/edge_config.h"
 #include "edge/daemon/ready_features_processor.h"
+#include "sim/edge_sources/edge_sources.h"
 #include "sim/features.h"
 #include "sim/scenario.h"
 #include "sim/studio_generator.h"
@@ -158,6 +159,52 @@ TEST(EdgeConfigSyntheticFeatures, RefusesFieldsOfTheOtherLevelAndADetector) {
               Parse(FeaturesYaml("  level: features\n", "processor: detector\ndetector:\n  studio: s.yaml\n"));
             }).find("processor: must be frame_info"),
             std::string::npos);
+}
+
+TEST(EdgeConfigSyntheticFeatures, ReadsAnOriginFileInsteadOfAnOrigin) {
+  using lightcap::testing::ErrorOf;
+  const EdgeConfig c = Parse(FeaturesYaml("  level: features\n  time_origin_file: /tmp/origin\n"));
+  EXPECT_EQ(c.source.time_origin_file, "/tmp/origin");
+  EXPECT_EQ(c.source.time_origin_ns, 0);
+  EXPECT_NE(ErrorOf([] {
+              Parse(FeaturesYaml("  level: features\n  time_origin_ns: 5\n  time_origin_file: /tmp/o\n"));
+            }).find("source.time_origin_file: give time_origin_ns or time_origin_file, not both"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { Parse(FeaturesYaml("  time_origin_file: /tmp/o\n")); })
+                .find("source.time_origin_file: only with level: features"),
+            std::string::npos);
+}
+
+// The start handshake's unit side (lightcap demo): with time_origin_file the source hands out nothing until the
+// file exists, then paces from the origin in it; a file with anything else is an error naming it.
+TEST(SyntheticFeaturesSource, WaitsForItsOriginFile) {
+  sim::RegisterEdgeSources();
+  const std::filesystem::path dir = lightcap::testing::ScratchDir();
+  SourceConfig config;
+  config.kind = SourceKind::kSynthetic;
+  config.level = SourceLevel::kFeatures;
+  config.scenario = ScenarioFile().string();
+  config.camera = "w0";
+  config.speed = 1.0;
+  config.time_origin_file = (dir / "origin").string();
+  std::string why;
+  std::unique_ptr<FrameSource> source = sim::OpenSyntheticSource(config, &why);
+  ASSERT_NE(source, nullptr) << why;
+  ASSERT_TRUE(source->Start(&why)) << why;
+  Frame frame;
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(source->Next(&frame, 30, &why), SourceStatus::kTimeout) << "no origin yet";
+  std::ofstream(dir / "origin") << wire::RealtimeNowNs() - 1'000'000'000 << "\n";  // 1 s ago: frames are due
+  ASSERT_EQ(source->Next(&frame, 30, &why), SourceStatus::kFrame) << why;
+  EXPECT_TRUE(frame.features.has_value());
+
+  config.time_origin_file = (dir / "bad").string();
+  std::ofstream(dir / "bad") << "soon\n";
+  source = sim::OpenSyntheticSource(config, &why);
+  ASSERT_NE(source, nullptr) << why;
+  ASSERT_TRUE(source->Start(&why)) << why;
+  EXPECT_EQ(source->Next(&frame, 30, &why), SourceStatus::kError);
+  EXPECT_NE(why.find((dir / "bad").string() + ": source.time_origin_file must hold one integer"), std::string::npos)
+      << why;
 }
 
 // --- lightcap-edge processes ---
