@@ -48,10 +48,11 @@ struct DemoArgs {
   double start_timeout_s = 120.0;
 };
 
-// The origin is this far ahead of the moment every unit is connected: the units look for the origin file every
-// 20 ms and apply the phase's SetMode within a poll (50 ms); the first frame comes 0.4 s (scenario) after the
-// phase's begin anyway.
+// The origin is this far ahead of the moment every connected unit reports the first phase's mode (its heartbeat,
+// every 1 s): the units look for the origin file every 20 ms.
 constexpr double kOriginLeadS = 0.5;
+// At most this long for the connected units to report the mode after the phase began (a SetMode and a heartbeat).
+constexpr double kModeConfirmS = 10.0;
 
 // One scheduled operator action at scenario time t_ns.
 struct Action {
@@ -130,6 +131,26 @@ std::string UnitList(const nlohmann::json& names) {
   return list;
 }
 
+// Waits until every connected unit (serve's status, not in units_missing) reports `mode` in its heartbeat, at most
+// kModeConfirmS: a frame a unit takes before it applied the phase's SetMode would go out idle, a view lost.
+// Returns the units that did not confirm.
+std::vector<std::string> WaitForMode(const std::string& control, const nlohmann::json& missing, const std::string& mode) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(kModeConfirmS);
+  std::vector<std::string> pending;
+  do {
+    pending.clear();
+    const nlohmann::json s = serve::ControlRequest(control, {{"op", "status"}})["status"];
+    for (const nlohmann::json& u : s["units"]) {
+      const std::string id = u.value("unit_id", "");
+      if (std::find(missing.begin(), missing.end(), id) == missing.end() && u.value("mode", "") != mode)
+        pending.push_back(id);
+    }
+    if (pending.empty()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  } while (std::chrono::steady_clock::now() < deadline);
+  return pending;
+}
+
 void PrintPhaseReply(const std::string& label, const nlohmann::json& reply, size_t units) {
   std::string detail;
   if (reply.contains("units_missing")) {
@@ -150,11 +171,12 @@ int64_t StartHandshake(const std::string& control, const Action& first, size_t u
   const auto t0 = std::chrono::steady_clock::now();
   std::printf("   waiting for the %zu units to connect to serve (at most %.0f s)\n", units, timeout_s);
   std::fflush(stdout);
+  const auto since = [](auto t) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count(); };
   nlohmann::json request = first.request;
   request["wait_s"] = timeout_s;
   const nlohmann::json reply =
       serve::ControlRequest(control, request, 10000 + static_cast<int>(timeout_s * 1000));
-  const double waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double waited_s = since(t0);
   const nlohmann::json missing = reply.value("units_missing", nlohmann::json::array());
   if (!reply.value("ok", false)) {
     ++*failures;
@@ -162,8 +184,13 @@ int64_t StartHandshake(const std::string& control, const Action& first, size_t u
     std::printf("   the scenario starts after %.1f s without knowing who is connected (see above)\n", waited_s);
   } else {
     PrintPhaseReply(first.label, reply, units);
+    const std::string mode = first.request.value("phase", "") == "probing" ? "tracking" : "calibration";
+    for (const std::string& u : WaitForMode(control, missing, mode))
+      std::printf("   unit %s did not report the %s mode within %.0f s: it may miss the first frames\n", u.c_str(),
+                  mode.c_str(), kModeConfirmS);
     if (missing.empty())
-      std::printf("   the scenario starts when all %zu units are connected: after %.1f s\n", units, waited_s);
+      std::printf("   the scenario starts when all %zu units are connected: after %.1f s (in %s mode after %.1f s)\n",
+                  units, waited_s, mode.c_str(), since(t0));
     else
       std::printf("   the scenario starts without %zu of %zu units after %.1f s (not connected: %s)\n",
                   missing.size(), units, waited_s, UnitList(missing).c_str());
