@@ -193,7 +193,8 @@ TEST(SyntheticFeaturesSource, WaitsForItsOriginFile) {
   ASSERT_TRUE(source->Start(&why)) << why;
   Frame frame;
   for (int i = 0; i < 3; ++i) EXPECT_EQ(source->Next(&frame, 30, &why), SourceStatus::kTimeout) << "no origin yet";
-  std::ofstream(dir / "origin") << wire::RealtimeNowNs() - 1'000'000'000 << "\n";  // 1 s ago: frames are due
+  // An hour ago: every frame of the 159 s scenario is due, so the next one comes at once (catch-up).
+  std::ofstream(dir / "origin") << wire::RealtimeNowNs() - int64_t{3600} * 1'000'000'000 << "\n";
   ASSERT_EQ(source->Next(&frame, 30, &why), SourceStatus::kFrame) << why;
   EXPECT_TRUE(frame.features.has_value());
 
