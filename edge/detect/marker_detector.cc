@@ -116,6 +116,16 @@ double Median(std::vector<double>* v) {
 
 }  // namespace
 
+double MarkerDetector::ModelSigmaPx(ChromaSiting siting, double diameter_px) {
+  // Noise-free RMS error per axis at 15 and at 40 px (the mean diameters of the 10-20 and 30-50 px bins),
+  // tests/edge/detect_siting_test.cc (24 frames × 10 spheres, seed 11), worst subsampling of each siting.
+  double at15 = 0.014, at40 = 0.021;                                   // centre: 2 × 2 mean, JPEG, BGR
+  if (siting == ChromaSiting::kLeft) at15 = 0.016, at40 = 0.029;     // MPEG-2 left, ISP low-pass
+  if (siting == ChromaSiting::kTopLeft) at15 = 0.069, at40 = 0.055;  // point-sampled chroma: aliasing
+  const double d = std::clamp(diameter_px, 10.0, 50.0);
+  return at15 + (at40 - at15) * (d - 15.0) / 25.0;
+}
+
 bool MarkerDetectorOptions::Check(std::string* why) const {
   if (!(min_area_px >= 0.0)) return Fail(why, "min_area_px: " + std::to_string(min_area_px) + " is below 0");
   if (!(max_area_px >= min_area_px)) {
@@ -287,7 +297,11 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
       chan(2, b) = 0.25f * s - luma_offset;
       const float m = 0.25f * s;
       const float q[4] = {y0[2 * bx] - m, y0[2 * bx + 1] - m, y1[2 * bx] - m, y1[2 * bx + 1] - m};
-      chan(3, b) = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]) / 3.0f;  // luma sample variance
+      // A pixel's luma variance from the block's checkerboard component (q₀ + q₃ − q₁ − q₂)/2: unbiased for white
+      // noise (4 × ¼ σ²) and blind to any linear gradient across the block — the 4-sample variance also held the
+      // shading's gradient, which inflated a small sphere's interior variance ~14× (measured: 19.8 vs 1.43 code²).
+      const float checker = 0.5f * (q[0] + q[3] - q[1] - q[2]);
+      chan(3, b) = checker * checker;
       chan(4, b) = 0.5f * (q[1] + q[3] - q[0] - q[2]);
       chan(5, b) = 0.5f * (q[2] + q[3] - q[0] - q[1]);
       if (table_.Classify(cb, cr, s) != 0) kind[b] = 3;  // coloured; this component's core is painted over next
@@ -408,11 +422,20 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
     if (kind[b] == 5) ring_p += proj(b), ring_l += chan(2, b);
   }
   ring_p /= num_ring, ring_l /= num_ring;
+  // Var(q) of a block of background and of marker (their shot noise differs), the equal-variance model of q_gain.
+  // (Splitting the luma variances into read and shot noise per R'G'B' channel changed z/2n on the default scenario
+  // by 0.01 only: measured, left out.)
+  const double var_bg = q_gain * ring_luma_var, var_mk = q_gain * marker_luma_var;
   double ring_d = ring_l - ring_p / kappa;
   if (std::abs(ring_d) < 1.0) ring_d = ring_d < 0 ? -1.0 : 1.0;
 
   // Weights: interior 1; inner and outer boundary blocks their coverage c.
   double sw = 0, sx = 0, sy = 0, ssw = 0, ssx = 0, ssy = 0, sxx = 0, sxy = 0, syy = 0;
+  // The local background's own noise: a boundary weight w = 1 − q/D moves by (1 − w)/(D·n_G) with each of the
+  // n_G ring blocks its D averages, coherently for every boundary block that shares them. Per ring block
+  // Σ ∂w/∂q_r·{x, y, 1}, for Var(x̄) += Σ_r Var(q_r)·(Σ ∂w/∂q_r·(x − x̄))² / W² (measured without it: z/2n 1.69 on
+  // the default scenario with the true noise).
+  ref_.assign(nw * 3, 0.0);
   double svar = 0, svar_x = 0, svar_y = 0, svar_xx = 0, svar_yy = 0;  // Σ σ_w²·{1, x, y, x², y²}
   for (int j = 0; j < wh; ++j) {
     for (int i = 0; i < ww; ++i) {
@@ -427,8 +450,9 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
       } else if (k == 1 || k == 4) {
         // The background near the block: ring blocks within 3 blocks, else within 6, else all of them.
         double pg = 0, lg = 0;
-        int ng = 0;
+        int ng = 0, used_radius = 0;
         for (int radius = 3; radius <= 6 && ng == 0; radius += 3) {
+          used_radius = radius;
           for (int dj = -radius; dj <= radius; ++dj) {
             for (int di = -radius; di <= radius; ++di) {
               const int ii = i + di, jj = j + dj;
@@ -438,10 +462,25 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
           }
         }
         if (ng == 0) {
+          used_radius = 0;
           for (std::size_t r = 0; r < nw; ++r) {
             if (kind[r] == 5) pg += proj(r), lg += chan(2, r), ++ng;
           }
         }
+        const auto each_background = [&](auto&& fn) {
+          if (used_radius == 0) {
+            for (std::size_t r = 0; r < nw; ++r) {
+              if (kind[r] == 5) fn(r);
+            }
+            return;
+          }
+          for (int dj = -used_radius; dj <= used_radius; ++dj) {
+            for (int di = -used_radius; di <= used_radius; ++di) {
+              const int ii = i + di, jj = j + dj;
+              if (ii >= 0 && jj >= 0 && ii < ww && jj < wh && kind[at(ii, jj)] == 5) fn(at(ii, jj));
+            }
+          }
+        };
         pg /= ng, lg /= ng;
         double denominator = lg - pg / kappa;
         if (std::abs(denominator) < 1.0) denominator = denominator < 0 ? -1.0 : 1.0;  // marker as bright as nothing
@@ -459,9 +498,15 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
           shift_x = chroma_part * site_dx - chan(4, b) / (4.0 * denominator);
           shift_y = chroma_part * site_dy - chan(5, b) / (4.0 * denominator);
         }
+        if (weight == raw) {
+          const double u = (1.0 - weight) / (denominator * ng);
+          const double bx_px = 2.0 * (wx0 + i) + 0.5, by_px = 2.0 * (wy0 + j) + 0.5;
+          each_background([&](std::size_t r) {
+            ref_[3 * r] += u * bx_px, ref_[3 * r + 1] += u * by_px, ref_[3 * r + 2] += u;
+          });
+        }
         const double cover = std::clamp(weight, 0.0, 1.0);
-        const double luma_var = (1.0 - cover) * ring_luma_var + cover * marker_luma_var;
-        weight_var = (q_gain * luma_var + q_quantisation) / (denominator * denominator);
+        weight_var = ((1.0 - cover) * var_bg + cover * var_mk + q_quantisation) / (denominator * denominator);
       }
       if (weight == 0.0 && weight_var == 0.0) continue;
       const double px = 2.0 * (wx0 + i) + 0.5, py = 2.0 * (wy0 + j) + 0.5;
@@ -504,9 +549,17 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
   // Each factor is in [0, 1]; the clamp only removes rounding (the wire requires quality in [0, 1]).
   d.quality = std::clamp(d.axis_ratio * d.fill_ratio * d.colour_consistency, 0.0, 1.0);
   // σ of the centroid: Var(x̄) = Σ σ_w²·(x − x̄)² / W² per axis, from the boundary weights' noise; plus the floor.
-  const double vx = (svar_xx - 2.0 * d.x * svar_x + d.x * d.x * svar) / (sw * sw);
-  const double vy = (svar_yy - 2.0 * d.y * svar_y + d.y * d.y * svar) / (sw * sw);
-  d.sigma_px = std::sqrt(0.5 * (std::max(vx, 0.0) + std::max(vy, 0.0)) + kModelSigmaPx * kModelSigmaPx);
+  double ref_x = 0, ref_y = 0;
+  for (std::size_t r = 0; r < nw; ++r) {
+    if (kind[r] != 5) continue;
+    const double cx = ref_[3 * r] - d.x * ref_[3 * r + 2], cy = ref_[3 * r + 1] - d.y * ref_[3 * r + 2];
+    ref_x += cx * cx, ref_y += cy * cy;
+  }
+  const double ref_var = var_bg + q_quantisation;
+  const double vx = (svar_xx - 2.0 * d.x * svar_x + d.x * d.x * svar + ref_var * ref_x) / (sw * sw);
+  const double vy = (svar_yy - 2.0 * d.y * svar_y + d.y * d.y * svar + ref_var * ref_y) / (sw * sw);
+  const double floor = ModelSigmaPx(f.siting, 2.0 * std::sqrt(d.area_px / std::numbers::pi));
+  d.sigma_px = std::sqrt(0.5 * (std::max(vx, 0.0) + std::max(vy, 0.0)) + floor * floor);
   if (d.area_px < options_.min_area_px) {
     ++stats_.rejects.too_small;
     return false;

@@ -78,9 +78,11 @@ struct MarkerDetectorStats {
 
 class MarkerDetector {
  public:
-  // The centroid σ floor (pixels): the RMS centroid error measured without noise on rendered spheres
-  // (docs/edge.md "Accuracy"), added in quadrature to the propagated noise.
-  static constexpr double kModelSigmaPx = 0.02;
+  // The centroid σ floor per axis (pixels) of a marker `diameter_px` across in a frame of `siting`: the RMS
+  // centroid error measured without noise on rendered spheres (docs/edge.md "Accuracy"), linear in the diameter
+  // between the measured 15 and 40 px, held outside 10–50 px; added in quadrature to the propagated noise.
+  // Top-left's is its chroma's aliasing (a position error, ~3× the others), stated so that σ stays honest.
+  static double ModelSigmaPx(ChromaSiting siting, double diameter_px);
 
   // nullopt with *why when the classes (ChromaClassTable::Build) or the options are invalid.
   [[nodiscard]] static std::optional<MarkerDetector> Create(const std::vector<MarkerColorClass>& classes,
@@ -128,6 +130,7 @@ class MarkerDetector {
   std::vector<uint8_t> nv12_;     // the BGR path's conversion
   std::vector<float> window_;     // refinement: per block kChannels colour differences, kind
   std::vector<double> scratch_;
+  std::vector<double> ref_;       // refinement: per ring block, the boundary weights' sensitivity to it
 };
 
 }  // namespace lightcap::edge

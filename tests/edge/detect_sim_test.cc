@@ -215,7 +215,9 @@ TEST_F(DefaultScenario, NoisyCentroidsScatterWithTheReportedSigma) {
         const MarkerDetection* d0 = Match(reference[i], t);
         ASSERT_NE(d, nullptr) << frames[i].name << " seed " << seed << ": marker lost in the noise";
         ASSERT_NE(d0, nullptr);
-        const double s2 = d->sigma_px * d->sigma_px - MarkerDetector::kModelSigmaPx * MarkerDetector::kModelSigmaPx;
+        const double floor =
+            MarkerDetector::ModelSigmaPx(ChromaSiting::kCentre, 2.0 * std::sqrt(d->area_px / std::numbers::pi));
+        const double s2 = d->sigma_px * d->sigma_px - floor * floor;
         ASSERT_GT(s2, 0.0) << "a noisy frame must give a σ above the floor";
         const Eigen::Vector2d e(d->x - t.centroid.x(), d->y - t.centroid.y());
         const Eigen::Vector2d e0(d0->x - t.centroid.x(), d0->y - t.centroid.y());
