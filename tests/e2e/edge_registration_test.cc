@@ -259,7 +259,7 @@ TEST_F(EdgeRegistration, RenderedWitnessFramesThroughUnitsRegisterTheRig) {
               probes.size(), worst_mm, worst_deg, chi2_sum / dof_sum, chi2_centres / dof_sum, lo / dof_sum,
               hi / dof_sum);
   EXPECT_LT(chi2_sum, hi);
-  // The model's share here is small beside the units' inflated σs (measured: χ²/dof 0.61 with it, 0.69 read as
+  // The model's share here is small beside the units' inflated σs (measured: χ²/dof 0.82 with it, 0.92 read as
   // centres; most markers lie near the image centres, where the offsets are ≪ 0.1 px): asserted is only that it
   // fits better. Its full effect is shown at features level (SimulatedRegistration.SphereModel…: Σχ² of the poses
   // 186 with the model, 76 195 without, at 0.02 px).
@@ -267,9 +267,9 @@ TEST_F(EdgeRegistration, RenderedWitnessFramesThroughUnitsRegisterTheRig) {
 }
 
 // The item 3 (honest σ per detection): the residuals as large as the units' σs say, the lower side of the
-// band too. DISABLED because it does not hold yet: the units state σs ≈ 1.3–1.6× too large for these 10–20 px
-// markers (marker χ²/dof ≈ 0.4–0.6, measured; tests/edge/detect_siting_test.cc measures the same ratio on isolated
-// markers). Run with --gtest_also_run_disabled_tests.
+// band too. DISABLED because it does not hold yet: marker χ²/dof 0.82 over the 5 probes (band 0.846–1.170; probes
+// 6 and 18 at 0.69 and 0.64, just below their bands), measured after the detector's σ fix (was 0.4–0.6; isolated
+// markers, tests/edge/detect_siting_test.cc, are now honest in every bin). Run with --gtest_also_run_disabled_tests.
 TEST_F(EdgeRegistration, DISABLED_UnitsStateHonestSigmas) {
   ASSERT_TRUE(d_->ok) << "rendering or the units failed (above)";
   double chi2_sum = 0, dof_sum = 0;

@@ -152,8 +152,8 @@ std::vector<std::pair<Input, Result>> ScoreEveryInput(int count, uint64_t seed, 
 // The two tests below are the issue's full acceptance (issue 24). They are DISABLED because they do not hold yet
 // (run them with --gtest_also_run_disabled_tests); measured: noise-free RMS 0.023-0.034 px for the centre and left
 // sitings (bound 0.02), top-left sampling 0.084 px noise-free and 0.095 px at 2 DN (aliasing of the point-sampled
-// chroma), stated sigma too large for 10-20 px markers (ratio 0.56-0.64, bound 0.7) with the centre sitings and
-// 2.0-2.4x too small with top-left. What holds is asserted by WhatHoldsOnEverySiting.
+// chroma; the only failure left in the noisy test). What holds is asserted by WhatHoldsOnEverySiting and
+// StatedSigmaIsHonestInEverySizeBin.
 
 // 2 DN noise, every input: every marker found with its class and nothing else; for every siting but top-left
 // (whose point-sampled chroma aliases) centroid RMS <= 0.07 px and no colour class biased by more than 0.01 px plus
@@ -167,6 +167,20 @@ TEST(ChromaSiting, WhatHoldsOnEverySiting) {
     EXPECT_LE(r.all.Rms(), 0.07) << input.name;
     for (const auto& [c, t] : r.cls) {
       EXPECT_LE(t.BiasMax(), 0.01 + 3.0 * t.RmsAxis() / std::sqrt(t.n)) << input.name << " class " << c;
+    }
+  }
+}
+
+// 2 DN noise, every input (top-left too: its floor states its aliasing): the stated σ honest in every size bin,
+// RMS error per axis / RMS stated σ in [0.7, 1.5] (the issue's acceptance). Measured 0.77-1.11.
+TEST(ChromaSiting, StatedSigmaIsHonestInEverySizeBin) {
+  for (const auto& [input, r] : ScoreEveryInput(36, 23, kNoise, 100, "2 DN")) {
+    EXPECT_EQ(r.found, r.expected) << input.name;
+    for (int b = 0; b < 3; ++b) {
+      ASSERT_GE(r.bin[b].n, 50) << kBinNames[b];
+      const double ratio = r.bin[b].RmsAxis() / r.bin[b].SigmaRms();
+      EXPECT_GE(ratio, 0.7) << input.name << " " << kBinNames[b];
+      EXPECT_LE(ratio, 1.5) << input.name << " " << kBinNames[b];
     }
   }
 }
