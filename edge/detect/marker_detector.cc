@@ -450,37 +450,23 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
       } else if (k == 1 || k == 4) {
         // The background near the block: ring blocks within 3 blocks, else within 6, else all of them.
         double pg = 0, lg = 0;
-        int ng = 0, used_radius = 0;
+        int ng = 0;
+        near_.clear();
         for (int radius = 3; radius <= 6 && ng == 0; radius += 3) {
-          used_radius = radius;
           for (int dj = -radius; dj <= radius; ++dj) {
             for (int di = -radius; di <= radius; ++di) {
               const int ii = i + di, jj = j + dj;
               if (ii < 0 || jj < 0 || ii >= ww || jj >= wh || kind[at(ii, jj)] != 5) continue;
               pg += proj(at(ii, jj)), lg += chan(2, at(ii, jj)), ++ng;
+              near_.push_back(static_cast<int>(at(ii, jj)));
             }
           }
         }
         if (ng == 0) {
-          used_radius = 0;
           for (std::size_t r = 0; r < nw; ++r) {
-            if (kind[r] == 5) pg += proj(r), lg += chan(2, r), ++ng;
+            if (kind[r] == 5) pg += proj(r), lg += chan(2, r), ++ng, near_.push_back(static_cast<int>(r));
           }
         }
-        const auto each_background = [&](auto&& fn) {
-          if (used_radius == 0) {
-            for (std::size_t r = 0; r < nw; ++r) {
-              if (kind[r] == 5) fn(r);
-            }
-            return;
-          }
-          for (int dj = -used_radius; dj <= used_radius; ++dj) {
-            for (int di = -used_radius; di <= used_radius; ++di) {
-              const int ii = i + di, jj = j + dj;
-              if (ii >= 0 && jj >= 0 && ii < ww && jj < wh && kind[at(ii, jj)] == 5) fn(at(ii, jj));
-            }
-          }
-        };
         pg /= ng, lg /= ng;
         double denominator = lg - pg / kappa;
         if (std::abs(denominator) < 1.0) denominator = denominator < 0 ? -1.0 : 1.0;  // marker as bright as nothing
@@ -501,9 +487,7 @@ bool MarkerDetector::Refine(const FrameView& f, const Component& c, int first_ru
         if (weight == raw) {
           const double u = (1.0 - weight) / (denominator * ng);
           const double bx_px = 2.0 * (wx0 + i) + 0.5, by_px = 2.0 * (wy0 + j) + 0.5;
-          each_background([&](std::size_t r) {
-            ref_[3 * r] += u * bx_px, ref_[3 * r + 1] += u * by_px, ref_[3 * r + 2] += u;
-          });
+          for (const int r : near_) ref_[3 * r] += u * bx_px, ref_[3 * r + 1] += u * by_px, ref_[3 * r + 2] += u;
         }
         const double cover = std::clamp(weight, 0.0, 1.0);
         weight_var = ((1.0 - cover) * var_bg + cover * var_mk + q_quantisation) / (denominator * denominator);

@@ -131,6 +131,7 @@ class MarkerDetector {
   std::vector<float> window_;     // refinement: per block kChannels colour differences, kind
   std::vector<double> scratch_;
   std::vector<double> ref_;       // refinement: per ring block, the boundary weights' sensitivity to it
+  std::vector<int> near_;         // refinement: the ring blocks of one boundary block's local background
 };
 
 }  // namespace lightcap::edge
