@@ -1,8 +1,12 @@
 // Calibrate: checks, per-camera initialisation, pose initialisation, the final bundle adjustment, file output.
 #include "host/calib/calibrator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "common/base/error.h"
 #include "common/base/log.h"
@@ -25,6 +29,36 @@ std::string Fixed(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
   return buf;
+}
+
+// The floor view places the world: its board lay on the floor, z = 0. Had another view been taken for it (the floor
+// view not recorded: a calibration phase begun after the board lay down, so that the next view became view 0), the
+// boards of other views and cameras come out below the floor, which no board can be and a camera rarely is. One
+// note says so; the calibration itself is not changed. The margin is far above the calibration's errors (mm).
+constexpr double kBelowFloorM = 0.05;
+void CheckFloorIsTheFloor(const CalibrationData& data, const CalibrationEstimate& est, std::vector<std::string>* notes) {
+  if (!data.world_reference) return;
+  int views = 0, views_below = 0;
+  double lowest = 0.0;
+  for (const std::optional<Rigid3d>& T : est.T_world_pattern) {
+    if (!T) continue;
+    ++views;
+    double low = 0.0;
+    for (const Eigen::Vector3d& p : data.object_points) low = std::min(low, (*T * p).z());
+    lowest = std::min(lowest, low);
+    views_below += low < -kBelowFloorM ? 1 : 0;
+  }
+  std::string cameras;
+  for (int c = 0; c < data.NumCameras(); ++c) {
+    if (est.T_world_cam[c].translation.z() < -kBelowFloorM) cameras += (cameras.empty() ? "" : ", ") + data.cameras[c].id;
+  }
+  if (views_below == 0 && cameras.empty()) return;
+  notes->push_back("the world looks misplaced: " + std::to_string(views_below) + " of " + std::to_string(views) +
+                   " views put the board below the floor (lowest z = " + Fixed(lowest, 2) + " m)" +
+                   (cameras.empty() ? "" : " and cameras " + cameras + " are below it") + ": was " +
+                   ViewName(data, data.world_reference->view) +
+                   " the board lying on the floor? If the floor view was not recorded, choose the view that was with "
+                   "--floor-view, or calibrate with --no-floor-view");
 }
 
 bool AllFinite(const CalibrationEstimate& e) {
@@ -138,6 +172,7 @@ CalibrationResult Calibrate(const CalibrationData& data, const CalibrationOption
     result.notes.push_back(std::to_string(result.summary.projection_failures.size()) +
                            " point(s) could not be projected (outside the camera model's domain) and were not used");
   }
+  CheckFloorIsTheFloor(data, est, &result.notes);
   if (options.bundle_adjustment.compute_covariance && !result.summary.covariance_ok) {
     result.notes.push_back(result.summary.covariance_message);
   }

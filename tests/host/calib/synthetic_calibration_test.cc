@@ -183,6 +183,35 @@ TEST(SyntheticCalibration, OutliersRejectedAndReported) {
   }
 }
 
+// The floor view places the world. Taken for the floor view, a board held in the air puts the other boards and
+// cameras below the floor: calibrate says so in one note (a floor view not recorded, issue 23's failure mode: the
+// session's view 0 is then the next board pose). The true floor view gives no such note.
+TEST(SyntheticCalibration, AWorldPlacedByABoardInTheAirIsNamed) {
+  SyntheticSceneOptions o = Studio(testing::TestSeed(), 0.2);
+  o.num_cameras = 4;
+  o.num_views = 16;
+  SyntheticScene scene = MakeSyntheticScene(o);
+  ASSERT_TRUE(scene.data.world_reference);
+  const auto note_of = [](const CalibrationResult& r) {
+    for (const std::string& n : r.notes)
+      if (n.rfind("the world looks misplaced", 0) == 0) return n;
+    return std::string();
+  };
+  EXPECT_EQ(note_of(Calibrate(scene.data)), "");
+  // The view with the highest board, taken for the floor view (its pose as the floor's).
+  int high = 1;
+  for (int v = 1; v < scene.data.NumViews(); ++v)
+    if (scene.truth.T_world_pattern[v] && scene.truth.T_world_pattern[v]->translation.z() >
+                                              scene.truth.T_world_pattern[high]->translation.z())
+      high = v;
+  ASSERT_GT(scene.truth.T_world_pattern[high]->translation.z(), 0.5);
+  scene.data.world_reference->view = high;
+  const std::string note = note_of(Calibrate(scene.data));
+  EXPECT_NE(note.find("views put the board below the floor"), std::string::npos) << note;
+  EXPECT_NE(note.find("was " + ViewName(scene.data, high) + " the board lying on the floor?"), std::string::npos)
+      << note;
+}
+
 // Without a floor view the world is camera 0's frame: it comes out exactly at the identity, and the others match the
 // truth moved into that frame.
 TEST(SyntheticCalibration, WorldIsFirstCameraWithoutReferenceView) {

@@ -66,8 +66,12 @@ TEST_F(LateUnitTest, AUnitStarted5sAfterTheCalibrationPhaseBeganIsNamedAndItsCam
   ASSERT_TRUE(info) << serve.Output();
   endpoint_ = nlohmann::json::parse(info)["data_endpoint"].get<std::string>();
 
-  // The scenario starts 8 s from now (every unit simulates it at its start); the late unit shares the clock.
-  const int64_t origin_ns = wire::RealtimeNowNs() + 8'000'000'000;
+  // The scenario starts 10 s from now (every unit simulates it at its start); the late unit shares the clock.
+  const int64_t origin_ns = wire::RealtimeNowNs() + 10'000'000'000;
+  // The phase begins this long before the scenario (its first view, the floor view, comes 0.26 s after the origin):
+  // `lightcap ctl` is a process, and its phase begin and mode command reach the units in 0.4 s on the loaded
+  // machine (measured; with 0.1 s of margin the floor view was lost, and calibrate took view 1 for it).
+  constexpr int64_t kPhaseLeadNs = 1'500'000'000;
   const auto start = [&](const std::string& camera) {
     const std::filesystem::path config = dir_ / (camera + ".yaml");
     std::ofstream(config) << "format: lightcap.edge/1\nunit_id: edge-" << camera << "\ncamera_id: " << camera
@@ -81,9 +85,10 @@ TEST_F(LateUnitTest, AUnitStarted5sAfterTheCalibrationPhaseBeganIsNamedAndItsCam
   std::vector<std::unique_ptr<Process>> units;
   for (const char* camera : {"w0", "w1", "w2", "w4", "w5"}) units.push_back(start(camera));
   ASSERT_TRUE(WaitForUnits(5, /*streaming=*/false));
-  ASSERT_LT(wire::RealtimeNowNs(), origin_ns) << "the units took longer to start than the scenario's head start";
-  // The phase begins 0.1 s before the scenario does (its first view comes 0.25 s after the origin), without waiting.
-  while (wire::RealtimeNowNs() < origin_ns - 100'000'000) std::this_thread::sleep_for(5ms);
+  ASSERT_LT(wire::RealtimeNowNs(), origin_ns - kPhaseLeadNs)
+      << "the units took longer to start than the scenario's head start";
+  // The phase begins kPhaseLeadNs before the scenario does, without waiting for the late unit.
+  while (wire::RealtimeNowNs() < origin_ns - kPhaseLeadNs) std::this_thread::sleep_for(5ms);
   const nlohmann::json begin = nlohmann::json::parse(Ctl("phase calibration begin --wait 0"));
   const auto began = std::chrono::steady_clock::now();
   EXPECT_EQ(begin["units_missing"], nlohmann::json::array({kLate})) << begin.dump();
@@ -93,7 +98,7 @@ TEST_F(LateUnitTest, AUnitStarted5sAfterTheCalibrationPhaseBeganIsNamedAndItsCam
   // the scenario clock, then lets it stream — its first views are then missing from the log, as on a real stage.
   EXPECT_EQ(nlohmann::json::parse(Ctl(std::string("mode idle --unit ") + kLate))["at_hello"],
             nlohmann::json::array({kLate}));
-  std::this_thread::sleep_until(began + 5s);
+  std::this_thread::sleep_until(began + std::chrono::nanoseconds(kPhaseLeadNs) + 5s);  // 5 s into the scenario
   units.push_back(start("w3"));
   ASSERT_TRUE(WaitForStatus(
       [](const nlohmann::json& s) {
@@ -128,6 +133,12 @@ TEST_F(LateUnitTest, AUnitStarted5sAfterTheCalibrationPhaseBeganIsNamedAndItsCam
   std::ifstream summary_in(session() / "out/calibration_summary.yaml");
   std::stringstream summary;
   summary << summary_in.rdbuf();
+  // The floor view was recorded: the first view is seen by every on-time camera the truth says sees it (were it
+  // lost, calibrate would take the next view for it and place the world wrongly; docs/calibration.md).
+  const std::string first_view = Between(summary.str(), "{name: \"view_0000\"", "}");
+  for (const char* other : {"w0", "w1", "w2", "w4", "w5"})
+    EXPECT_NE(first_view.find(std::string("\"") + other + "\""), std::string::npos)
+        << other << " did not see the first view: the floor view was not recorded? " << first_view;
   const std::string w3 = Between(summary.str(), "{camera: \"w3\"", "}");
   ASSERT_FALSE(w3.empty()) << summary.str();
   std::smatch m;
