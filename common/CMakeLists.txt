@@ -7,7 +7,7 @@ set(camera_sources camera/camera_model.cc camera/kannala_brandt.cc camera/pinhol
 set(studio_sources studio/studio.cc studio/studio_yaml.cc)
 set(io_sources io/text_file.cc io/yaml_reader.cc io/calibration_file.cc io/filestorage_shape.cc
                io/filestorage_reader.cc)
-set(wire_sources wire/envelope.cc wire/record_log.cc)
+set(wire_sources wire/envelope.cc wire/record_log.cc wire/pattern_wire.cc)
 set(image_sources image/yuv.cc)
 set(session_sources session/yaml_fields.cc session/session_folder.cc session/session_log.cc session/probe_files.cc session/truth.cc
     session/handeye_files.cc session/response_file.cc)

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "common/wire/envelope.h"
+#include "common/wire/pattern_wire.h"
 #include "sim/observation.h"
 #include "sim/streams.h"
 
@@ -43,10 +44,6 @@ class LogBuilder {
   std::vector<Event> events_;
 };
 
-v1::PatternKind WirePatternKind(PatternKind kind) {
-  return kind == PatternKind::kAsymmetricCircles ? v1::PATTERN_KIND_ASYMMETRIC_CIRCLES : v1::PATTERN_KIND_CHESSBOARD;
-}
-
 v1::Mode ModeAt(const Scenario& s, const Timeline& t, int64_t true_ns) {
   if (true_ns >= t.calibration_begin_ns && true_ns <= t.calibration_end_ns) return v1::MODE_CALIBRATION;
   if (s.probing && true_ns >= t.probing_begin_ns && true_ns <= t.probing_end_ns) return v1::MODE_TRACKING;
@@ -67,7 +64,7 @@ void FillFrame(const session::TruthCamera& cam, int64_t frame_index, v1::Feature
 void FillPattern(const Scenario& s, const std::vector<Eigen::Vector2d>& points, Rng& noise,
                  v1::PatternDetection* detection) {
   const CalibrationPattern& pattern = s.studio.pattern;
-  detection->set_kind(WirePatternKind(pattern.kind));
+  detection->set_kind(wire::WirePatternKind(pattern.kind));
   detection->set_rows(static_cast<uint32_t>(pattern.rows));
   detection->set_cols(static_cast<uint32_t>(pattern.cols));
   detection->set_sigma_px(s.noise.pattern_px);

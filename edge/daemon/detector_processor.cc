@@ -6,6 +6,7 @@
 
 #include "common/base/error.h"
 #include "common/studio/studio_yaml.h"
+#include "common/wire/pattern_wire.h"
 #include "edge/detect/edge_pattern_detector.h"
 #include "edge/detect/frame_view.h"
 #include "edge/detect/marker_detector.h"
@@ -55,19 +56,7 @@ class DetectorProcessor final : public FrameProcessor {
       if (pattern_detector_.Due(frame.frame_index)) {
         const PatternDetection found = pattern_detector_.Detect(view);
         if (found.found) {
-          v1::PatternDetection* p = out->mutable_pattern();
-          p->set_kind(pattern_.kind == PatternKind::kAsymmetricCircles ? v1::PATTERN_KIND_ASYMMETRIC_CIRCLES
-                                                                       : v1::PATTERN_KIND_CHESSBOARD);
-          p->set_rows(static_cast<uint32_t>(pattern_.rows));
-          p->set_cols(static_cast<uint32_t>(pattern_.cols));
-          for (const Eigen::Vector2d& xy : found.image_points) {
-            p->add_xy(xy.x());
-            p->add_xy(xy.y());
-          }
-          const bool complete = found.image_points.size() == static_cast<size_t>(pattern_.rows * pattern_.cols);
-          if (!complete) {
-            for (int id : found.point_ids) p->add_point_index(static_cast<uint32_t>(id));
-          }
+          wire::ToWirePattern(pattern_, found, out->mutable_pattern());
         }
       }
     }

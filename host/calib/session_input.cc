@@ -9,13 +9,10 @@
 
 #include "common/base/error.h"
 #include "common/session/session_log.h"
+#include "common/wire/pattern_wire.h"
 
 namespace lightcap::calib {
 namespace {
-
-v1::PatternKind WireKind(PatternKind kind) {
-  return kind == PatternKind::kChessboard ? v1::PATTERN_KIND_CHESSBOARD : v1::PATTERN_KIND_ASYMMETRIC_CIRCLES;
-}
 
 // One calibration-phase frame of one camera.
 struct Frame {
@@ -192,7 +189,7 @@ CalibrationData ReadSessionObservations(const session::SessionPaths& paths, cons
     f.has_pattern = env.features().has_pattern();
     if (f.has_pattern) {
       const v1::PatternDetection& p = env.features().pattern();
-      if (p.kind() != WireKind(studio.pattern.kind) || static_cast<int>(p.rows()) != studio.pattern.rows ||
+      if (p.kind() != wire::WirePatternKind(studio.pattern.kind) || static_cast<int>(p.rows()) != studio.pattern.rows ||
           static_cast<int>(p.cols()) != studio.pattern.cols) {
         ++wrong_pattern;
         f.has_pattern = false;

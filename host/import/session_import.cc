@@ -18,6 +18,7 @@
 #include "common/session/session_log.h"
 #include "common/studio/studio_yaml.h"
 #include "common/wire/envelope.h"
+#include "common/wire/pattern_wire.h"
 
 namespace lightcap::import {
 namespace {
@@ -103,18 +104,7 @@ void FillFeatures(const ImportedCamera& cam, int view, const CalibrationPattern&
   f->mutable_image_size()->set_height(static_cast<uint32_t>(cam.height));
   const PatternDetection& d = cam.views[static_cast<std::size_t>(view)];
   if (!d.found) return;
-  v1::PatternDetection* p = f->mutable_pattern();
-  p->set_kind(pattern.kind == PatternKind::kAsymmetricCircles ? v1::PATTERN_KIND_ASYMMETRIC_CIRCLES
-                                                              : v1::PATTERN_KIND_CHESSBOARD);
-  p->set_rows(static_cast<uint32_t>(pattern.rows));
-  p->set_cols(static_cast<uint32_t>(pattern.cols));
-  for (const Eigen::Vector2d& xy : d.image_points) {
-    p->add_xy(xy.x());
-    p->add_xy(xy.y());
-  }
-  if (d.image_points.size() != static_cast<std::size_t>(pattern.rows * pattern.cols)) {
-    for (int id : d.point_ids) p->add_point_index(static_cast<uint32_t>(id));
-  }
+  wire::ToWirePattern(pattern, d, f->mutable_pattern());
 }
 
 // The frame index of a node named frame_<digits>; nullopt for another name or an index beyond int.

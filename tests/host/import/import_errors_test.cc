@@ -99,25 +99,30 @@ TEST(ImportErrors, PatternNeverFoundGivesTheCountPerCamera) {
       << r.out;
 }
 
-TEST(ImportErrors, DetectionFileWithoutFrames) {
+// A detection file without a frame node, in each form OpenCV's FileStorage writes (file name, text).
+struct FramelessFile {
+  const char* name;
+  const char* text;
+};
+
+class ImportErrorsFrameless : public ::testing::TestWithParam<FramelessFile> {};
+
+TEST_P(ImportErrorsFrameless, DetectionFileWithoutFramesIsNamed) {
   const std::filesystem::path dir = testing::ScratchDir();
-  const std::filesystem::path json = dir / "cam_0.json";
-  { std::ofstream(json) << "{\n    \"camera\": \"cam_0\",\n    \"size\": 3\n}\n"; }
+  const std::filesystem::path file = dir / GetParam().name;
+  { std::ofstream(file) << GetParam().text; }
   const testing::CommandResult r =
       Import("--out " + (dir / "s").string() +
-             " --pattern acircles:11x8:0.04 --size 1920x1080 --opencv-multiview cam_0 " + json.string());
-  ExpectOneLine(r, json.string() + ": no frame_<i> node: not an OpenCV multiview detection file");
+             " --pattern acircles:11x8:0.04 --size 1920x1080 --opencv-multiview cam_0 " + file.string());
+  ExpectOneLine(r, file.string() + ": no frame_<i> node: not an OpenCV multiview detection file");
 }
 
-TEST(ImportErrors, YamlDetectionFileWithoutFrames) {
-  const std::filesystem::path dir = testing::ScratchDir();
-  const std::filesystem::path yaml = dir / "cam_0.yaml";
-  { std::ofstream(yaml) << "%YAML:1.0\n---\ncamera: cam_0\n"; }
-  const testing::CommandResult r =
-      Import("--out " + (dir / "s").string() +
-             " --pattern acircles:11x8:0.04 --size 1920x1080 --opencv-multiview cam_0 " + yaml.string());
-  ExpectOneLine(r, yaml.string() + ": no frame_<i> node: not an OpenCV multiview detection file");
-}
+INSTANTIATE_TEST_SUITE_P(ImportErrors, ImportErrorsFrameless,
+                         ::testing::Values(FramelessFile{"cam_0.json", "{\n    \"camera\": \"cam_0\",\n    \"size\": 3\n}\n"},
+                                           FramelessFile{"cam_0.yaml", "%YAML:1.0\n---\ncamera: cam_0\n"}),
+                         [](const ::testing::TestParamInfo<FramelessFile>& info) {
+                           return std::string(info.param.name).substr(6);  // "json" / "yaml"
+                         });
 
 TEST(ImportErrors, FrameWithTheWrongPointCount) {
   const std::filesystem::path dir = testing::ScratchDir();
