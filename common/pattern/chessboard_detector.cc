@@ -57,7 +57,7 @@ PatternDetection DetectChessboard(const cv::Mat& grey, const CalibrationPattern&
     out.method = PatternDetectionMethod::kNone;
   }
   if (out.method == PatternDetectionMethod::kNone) {
-    out.message = "no " + std::to_string(pattern.cols) + "x" + std::to_string(pattern.rows) +
+    out.message = "no " + PatternSizeText(pattern.rows, pattern.cols) +
                   " chessboard (inner corners) found (tried opencv_chessboard" +
                   (options.use_fallbacks ? ", sector_chessboard)" : ")");
     if (!rejected.empty()) out.message += "; rejected: " + rejected;

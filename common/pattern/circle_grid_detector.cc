@@ -193,7 +193,7 @@ PatternDetection DetectCircleGrid(const cv::Mat& grey, const CalibrationPattern&
     break;
   }
   if (out.method == PatternDetectionMethod::kNone) {
-    out.message = "no " + std::to_string(pattern.cols) + "x" + std::to_string(pattern.rows) +
+    out.message = "no " + PatternSizeText(pattern.rows, pattern.cols) +
                   " asymmetric circle grid found (tried";
     std::string last;
     for (const std::string& t : tried) {

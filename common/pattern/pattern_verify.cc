@@ -65,7 +65,7 @@ std::string Percent(double fraction) {
   return buf;
 }
 
-std::string SizeText(const CalibrationPattern& p) { return std::to_string(p.cols) + "x" + std::to_string(p.rows); }
+std::string SizeText(const CalibrationPattern& p) { return PatternSizeText(p.rows, p.cols); }
 
 // Share of the ring's variance in its second angular harmonic; -1 when the ring leaves the image or is flat.
 double SaddleHarmonic(const cv::Mat& grey, cv::Point2f c, double radius) {

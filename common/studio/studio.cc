@@ -300,6 +300,8 @@ std::string_view PatternKindName(PatternKind kind) {
   return kind == PatternKind::kChessboard ? "chessboard" : "asymmetric_circles";
 }
 
+std::string PatternSizeText(int rows, int cols) { return std::to_string(rows) + "x" + std::to_string(cols); }
+
 std::optional<PatternKind> PatternKindFromName(std::string_view name) {
   if (name == "asymmetric_circles") return PatternKind::kAsymmetricCircles;
   if (name == "chessboard") return PatternKind::kChessboard;

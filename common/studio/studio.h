@@ -68,6 +68,9 @@ enum class PatternKind {
 // "asymmetric_circles", "chessboard".
 std::string_view PatternKindName(PatternKind kind);
 std::optional<PatternKind> PatternKindFromName(std::string_view name);
+// A pattern's size as lightcap writes it everywhere (messages, `--pattern KIND:ROWSxCOLS:SPACING`): rows x cols,
+// e.g. "11x4" for OpenCV's acircles_pattern.png (whose OpenCV patternSize is 4x11, width x height).
+std::string PatternSizeText(int rows, int cols);
 
 // A planar calibration target. Pattern frame: origin at point (row 0, col 0), x along a row (increasing col),
 // y across rows (increasing row), the target in its z = 0 plane. Points are numbered row-major

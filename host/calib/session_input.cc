@@ -14,6 +14,55 @@
 namespace lightcap::calib {
 namespace {
 
+// Pattern detections that are not the studio's pattern, tallied by what they are, so a studio.yaml that
+// contradicts the session (rows and cols swapped, another board) is named with its real cause.
+class OtherPatterns {
+ public:
+  explicit OtherPatterns(const CalibrationPattern& studio) : studio_(studio) {}
+
+  // True when p is the studio's pattern; otherwise counts p under its kind and size.
+  bool Matches(const v1::PatternDetection& p) {
+    const int rows = static_cast<int>(p.rows()), cols = static_cast<int>(p.cols());
+    if (p.kind() == wire::WirePatternKind(studio_.kind) && rows == studio_.rows && cols == studio_.cols) {
+      ++matched_;
+      return true;
+    }
+    ++others_[Text(p.kind(), rows, cols)];
+    if (p.kind() == wire::WirePatternKind(studio_.kind) && rows == studio_.cols && cols == studio_.rows) ++swapped_;
+    return false;
+  }
+
+  // Throws when no detection is the studio's pattern but some are another; otherwise adds a note naming them.
+  void Report(const std::string& studio_yaml, SessionInputReport* report) const {
+    if (others_.empty()) return;
+    int total = 0;
+    std::string what;
+    for (const auto& [text, n] : others_) {
+      total += n;
+      what += (what.empty() ? "" : ", ") + std::to_string(n) + " " + text;
+    }
+    const std::string studio = Text(wire::WirePatternKind(studio_.kind), studio_.rows, studio_.cols);
+    const std::string hint = swapped_ > 0 ? ": are rows and cols swapped in its pattern?" : "";
+    if (matched_ == 0) {
+      throw InputError(studio_yaml + ": pattern: the studio's pattern is " + studio + " (rows x cols), but the " +
+                       std::to_string(total) + " pattern detections of the session are " + what + hint);
+    }
+    report->notes.push_back(std::to_string(total) + " detections ignored: " + what + ", not the studio's " + studio +
+                            " (rows x cols)" + hint);
+  }
+
+ private:
+  static std::string Text(v1::PatternKind kind, int rows, int cols) {
+    return PatternSizeText(rows, cols) + (kind == v1::PATTERN_KIND_CHESSBOARD          ? " chessboard"
+                                          : kind == v1::PATTERN_KIND_ASYMMETRIC_CIRCLES ? " asymmetric circles"
+                                                                                        : " unknown-kind pattern");
+  }
+
+  CalibrationPattern studio_;
+  int matched_ = 0, swapped_ = 0;
+  std::map<std::string, int> others_;
+};
+
 // One calibration-phase frame of one camera.
 struct Frame {
   int64_t time_ns = 0;
@@ -159,7 +208,7 @@ CalibrationData ReadSessionObservations(const session::SessionPaths& paths, cons
   std::vector<Frame> frames;
   bool in_calibration = false, saw_phase = false;
   std::map<std::string, int> ignored_units;
-  int wrong_pattern = 0;
+  OtherPatterns other_patterns(studio.pattern);
   while (reader.Next(&record)) {
     if (record.has_phase()) {
       if (record.phase().phase() == v1::PHASE_CALIBRATION) {
@@ -189,9 +238,7 @@ CalibrationData ReadSessionObservations(const session::SessionPaths& paths, cons
     f.has_pattern = env.features().has_pattern();
     if (f.has_pattern) {
       const v1::PatternDetection& p = env.features().pattern();
-      if (p.kind() != wire::WirePatternKind(studio.pattern.kind) || static_cast<int>(p.rows()) != studio.pattern.rows ||
-          static_cast<int>(p.cols()) != studio.pattern.cols) {
-        ++wrong_pattern;
+      if (!other_patterns.Matches(p)) {
         f.has_pattern = false;
       } else {
         f.pattern = p;
@@ -204,11 +251,7 @@ CalibrationData ReadSessionObservations(const session::SessionPaths& paths, cons
     report->notes.push_back("unit '" + unit + "': " + std::to_string(n) +
                             " frames ignored (its camera is not a witness or principal camera of the studio)");
   }
-  if (wrong_pattern > 0) {
-    report->notes.push_back(std::to_string(wrong_pattern) + " detections ignored: not the studio's " +
-                            std::to_string(studio.pattern.cols) + "x" + std::to_string(studio.pattern.rows) +
-                            " pattern");
-  }
+  other_patterns.Report(paths.StudioYaml().string(), report);
   if (frames.empty()) {
     throw InputError(paths.LogDir().string() + ": no FeatureFrame of the calibration phase in the session log (" +
                      report->log_summary + ")");

@@ -27,7 +27,7 @@ std::string SizeText(int w, int h) { return std::to_string(w) + "x" + std::to_st
 
 // "6x9 chessboard", "11x8 asymmetric circles": rows x cols as --pattern writes them.
 std::string PatternText(const CalibrationPattern& p) {
-  return SizeText(p.rows, p.cols) +
+  return PatternSizeText(p.rows, p.cols) +
          (p.kind == PatternKind::kChessboard ? std::string(" chessboard") : std::string(" asymmetric circles"));
 }
 

@@ -319,9 +319,9 @@ TEST(PatternDetector, BadInputGivesMessageNotThrow) {
   EXPECT_EQ(d.message, "empty image");
   d = DetectPattern(cv::Mat(480, 640, CV_8U, cv::Scalar(128)), pattern);
   EXPECT_FALSE(d.found);
-  EXPECT_NE(d.message.find("no 4x11 asymmetric circle grid found"), std::string::npos) << d.message;
+  EXPECT_NE(d.message.find("no 11x4 asymmetric circle grid found"), std::string::npos) << d.message;
   d = DetectPattern(cv::Mat(480, 640, CV_8U, cv::Scalar(128)), Chessboard(6, 9, 0.025));
-  EXPECT_NE(d.message.find("no 9x6 chessboard"), std::string::npos) << d.message;
+  EXPECT_NE(d.message.find("no 6x9 chessboard"), std::string::npos) << d.message;
   d = DetectPattern(cv::Mat(480, 640, CV_32F, cv::Scalar(0.5)), pattern);
   EXPECT_NE(d.message.find("unsupported image depth"), std::string::npos) << d.message;
   PatternDetectorOptions options;

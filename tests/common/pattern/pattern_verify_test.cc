@@ -1,5 +1,5 @@
 // Tests of the appearance checks (common/pattern/pattern_verify.h): on real photos a detector never returns a
-// pattern of the other kind (OpenCV's findChessboardCornersSB reads acircles1.png as a 9x6 chessboard without the
+// pattern of the other kind (OpenCV's findChessboardCornersSB reads acircles1.png as a 6x9 chessboard without the
 // check), nor one on a textured studio image, and every real board of the right kind still passes.
 #include "common/pattern/pattern_verify.h"
 
@@ -127,7 +127,7 @@ TEST(PatternVerify, RealCircleGridsPass) {
   }
 }
 
-// The case: without the check, findChessboardCornersSB returns a full 9x6 "chessboard" on acircles1.png;
+// The case: without the check, findChessboardCornersSB returns a full 6x9 "chessboard" on acircles1.png;
 // the check rejects it and DetectPattern says why, naming the corners that are no saddles.
 TEST(PatternVerify, CircleLatticeIsNoChessboard) {
   LIGHTCAP_REQUIRE_DATA(dir, "opencv_acircles_640x480/acircles1.png");
@@ -138,12 +138,12 @@ TEST(PatternVerify, CircleLatticeIsNoChessboard) {
   const PatternDetection unchecked = DetectPattern(grey, Chessboard(6, 9), raw);
   ASSERT_TRUE(unchecked.found) << "OpenCV no longer finds the false chessboard: " << unchecked.message;
   const PatternAppearance a = VerifyChessboardAppearance(grey, Chessboard(6, 9), Points(unchecked));
-  std::printf("acircles1 as a 9x6 chessboard (%s): saddles %.3f alternation %.3f\n",
+  std::printf("acircles1 as a 6x9 chessboard (%s): saddles %.3f alternation %.3f\n",
               PatternDetectionMethodName(unchecked.method), a.saddle_fraction, a.alternation_fraction);
   EXPECT_FALSE(a.ok);
   const PatternDetection d = DetectPattern(grey, Chessboard(6, 9));
   EXPECT_FALSE(d.found);
-  EXPECT_NE(d.message.find("rejected: the 9x6 'chessboard' found is not one"), std::string::npos) << d.message;
+  EXPECT_NE(d.message.find("rejected: the 6x9 'chessboard' found is not one"), std::string::npos) << d.message;
 }
 
 // No chessboard of any plausible size in any real circle photo.

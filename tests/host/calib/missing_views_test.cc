@@ -150,5 +150,67 @@ TEST_F(MissingViewsTest, AFloorViewNoCameraSawIsOneLineNamingWhoSentNoFrame) {
       << error;
 }
 
+// The issue-18 case: a studio.yaml whose pattern has rows and cols swapped. Every detection of the session is
+// then "another pattern"; before, the first error was "the floor view (view 0) is seen by no camera".
+TEST_F(MissingViewsTest, AStudioWithRowsAndColsSwappedIsNamedAsSuch) {
+  const session::SessionPaths paths(dir_);
+  Studio studio = session::ReadSessionStudio(paths);
+  const int rows = studio.pattern.rows, cols = studio.pattern.cols;
+  ASSERT_NE(rows, cols);
+  std::swap(studio.pattern.rows, studio.pattern.cols);
+  SessionInputReport report;
+  const std::string error = testing::ErrorOf([&] { ReadSessionObservations(paths, studio, {}, &report); });
+  EXPECT_EQ(error.find('\n'), std::string::npos);
+  const std::string studio_text = PatternSizeText(cols, rows) + " asymmetric circles";
+  const std::string session_text = PatternSizeText(rows, cols) + " asymmetric circles";
+  EXPECT_NE(error.find(paths.StudioYaml().string() + ": pattern: the studio's pattern is " + studio_text +
+                       " (rows x cols), but the "),
+            std::string::npos)
+      << error;
+  EXPECT_NE(error.find(" pattern detections of the session are "), std::string::npos) << error;
+  EXPECT_NE(error.find(" " + session_text + ": are rows and cols swapped in its pattern?"), std::string::npos) << error;
+  EXPECT_EQ(error.find("floor view"), std::string::npos) << error;
+}
+
+// Some detections of another board (a second board left in view): ignored, and a note says what they were.
+TEST_F(MissingViewsTest, DetectionsOfAnotherBoardAreIgnoredAndNamed) {
+  const session::SessionPaths paths(dir_);
+  const Studio studio = session::ReadSessionStudio(paths);
+  // w2's frames of views 5–9 carry a 6x9 chessboard instead.
+  std::vector<v1::SessionRecord> records;
+  {
+    session::SessionLogReader reader(paths);
+    v1::SessionRecord r;
+    while (reader.Next(&r)) records.push_back(r);
+  }
+  std::filesystem::remove(paths.FeaturesLog());
+  {
+    session::SessionLogWriter writer(paths.FeaturesLog());
+    int view = 0;
+    for (v1::SessionRecord& r : records) {
+      if (r.has_envelope() && r.envelope().header().unit_id() == "edge-w2" && r.envelope().has_features() &&
+          r.envelope().features().has_pattern()) {
+        if (view >= 5 && view < 10) {
+          v1::PatternDetection* p = r.mutable_envelope()->mutable_features()->mutable_pattern();
+          p->set_kind(v1::PATTERN_KIND_CHESSBOARD);
+          p->set_rows(6);
+          p->set_cols(9);
+        }
+        ++view;
+      }
+      writer.Append(r);
+    }
+    writer.Close();
+  }
+  SessionInputReport report;
+  ReadSessionObservations(paths, studio, {}, &report);
+  const std::string expected = "5 detections ignored: 5 6x9 chessboard, not the studio's " +
+                               PatternSizeText(studio.pattern.rows, studio.pattern.cols) +
+                               " asymmetric circles (rows x cols)";
+  bool found = false;
+  for (const std::string& n : report.notes) found = found || n == expected;
+  EXPECT_TRUE(found) << "no note '" << expected << "'";
+}
+
 }  // namespace
 }  // namespace lightcap::calib
