@@ -35,9 +35,11 @@ set(probe_sources probe/hdr_merge.cc)
 list(APPEND probe_sources probe/gphoto_camera.cc probe/probe_capture.cc probe/response_recovery.cc)
 lightcap_find(OpenCV DEBIAN libopencv-dev COMPONENTS photo)  # cv::createCalibrateDebevec
 set(serve_sources serve/ingest.cc serve/status.cc serve/server.cc)
+lightcap_find(OpenCV DEBIAN libopencv-dev COMPONENTS videoio)  # lightcap import: video files (FFmpeg backend)
+set(import_sources import/video_import.cc)
 lightcap_add_library(host
   SOURCES ${calib_sources} ${register_sources} ${report_sources} ${lights_sources} ${export_sources} ${probe_sources}
-          ${serve_sources} ${render_check_sources}
+          ${serve_sources} ${render_check_sources} ${import_sources}
   PUBLIC_DEPS lightcap::common lightcap::host_files Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
   PRIVATE_DEPS yaml-cpp cppzmq lightcap::net)
 lightcap_add_executable(lightcap
@@ -51,7 +53,7 @@ target_sources(lightcap PRIVATE cli/blobs_command.cc cli/export_command.cc)
 target_sources(lightcap PRIVATE cli/report_command.cc cli/run_command.cc)
 target_sources(lightcap PRIVATE cli/serve_command.cc cli/child_process.cc cli/demo_command.cc cli/replay_command.cc)
 target_link_libraries(lightcap PRIVATE lightcap::net)  # demo: the CURVE keypairs
-target_link_libraries(lightcap_host PRIVATE PkgConfig::GPHOTO2 opencv_photo)  # host/probe: camera, response
+target_link_libraries(lightcap_host PRIVATE PkgConfig::GPHOTO2 opencv_photo opencv_videoio)  # probe; import videos
 target_sources(lightcap PRIVATE cli/probe_command.cc)
 target_sources(lightcap PRIVATE cli/import_command.cc cli/pattern_option.cc)
 target_sources(lightcap PRIVATE cli/render_check_command.cc)

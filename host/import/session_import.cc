@@ -21,11 +21,9 @@
 #include "common/wire/pattern_wire.h"
 
 namespace lightcap::import {
-namespace {
 
 std::string SizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
-// "6x9 chessboard", "11x8 asymmetric circles": rows x cols as --pattern writes them.
 std::string PatternText(const CalibrationPattern& p) {
   return PatternSizeText(p.rows, p.cols) +
          (p.kind == PatternKind::kChessboard ? std::string(" chessboard") : std::string(" asymmetric circles"));
@@ -40,6 +38,8 @@ bool IsImageFile(const std::filesystem::path& p) {
 InputError FileError(const std::filesystem::path& file, const std::string& problem) {
   return InputError(InputLocation{file.string(), 0, ""}, problem);
 }
+
+namespace {
 
 // Detects the pattern in every image of one camera.
 ImportedCamera DetectFolder(const std::string& id, const std::filesystem::path& folder,
@@ -280,7 +280,8 @@ void MatchStudio(const Studio& studio, const std::filesystem::path& studio_file,
 }
 
 ImportSummary WriteImportedSession(const std::filesystem::path& out, const Studio& studio,
-                                   const std::vector<ImportedCamera>& cameras, bool replace_existing) {
+                                   const std::vector<ImportedCamera>& cameras, bool replace_existing,
+                                   const std::vector<int64_t>& view_times_ns) {
   if (cameras.empty()) throw InputError("import: no camera given (--camera ID FOLDER or --opencv-multiview ID FILE)");
   const session::SessionPaths paths(out);
   session::PrepareSessionFolder(out, replace_existing);
@@ -309,16 +310,20 @@ ImportSummary WriteImportedSession(const std::filesystem::path& out, const Studi
     log.Append(EnvelopeRecord(std::move(env)));
   }
   log.Append(PhaseRecord(true, kSecond / 2));
+  const auto time_of = [&](int v) {
+    return view_times_ns.empty() ? (v + 1) * kSecond : view_times_ns[static_cast<std::size_t>(v)] + kSecond;
+  };
   for (int v = 0; v < summary.views; ++v) {
-    const int64_t t = (v + 1) * kSecond;
+    const int64_t t = time_of(v);
     for (std::size_t c = 0; c < cameras.size(); ++c) {
+      if (!cameras[c].HasFrame(static_cast<std::size_t>(v))) continue;
       v1::Envelope env = MakeEnvelope(cameras[c].id, ++sequence[c], t);
       FillFeatures(cameras[c], v, studio.pattern, env.mutable_features());
       summary.detections += env.features().has_pattern();
       log.Append(EnvelopeRecord(std::move(env)));
     }
   }
-  log.Append(PhaseRecord(false, (summary.views + 1) * kSecond));
+  log.Append(PhaseRecord(false, summary.views == 0 ? kSecond : time_of(summary.views - 1) + kSecond));
   log.Close();
   summary.records = log.records_written();
   return summary;

@@ -13,12 +13,15 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
+
 #include <filesystem>
 #include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "common/base/error.h"
 #include "common/camera/camera_model.h"
 #include "common/pattern/pattern_detector.h"
 #include "common/studio/studio.h"
@@ -33,8 +36,22 @@ struct ImportedCamera {
   int width = 0;                     // pixels; 0 = not known (detection files without --size)
   int height = 0;
   std::vector<PatternDetection> views;
+  // Per view: false when the camera has no frame for it (a video that does not cover the view's instant); empty =
+  // a frame for every view.
+  std::vector<bool> has_frame;
+  int num_moving = 0;  // videos: detections dropped because the pattern moved between two frames
   int NumFound() const;
+  bool HasFrame(std::size_t view) const { return has_frame.empty() || has_frame[view]; }
 };
+
+// "1920x1080" (width x height).
+std::string SizeText(int width, int height);
+// "6x9 chessboard", "11x8 asymmetric circles": rows x cols as --pattern writes them.
+std::string PatternText(const CalibrationPattern& pattern);
+// A .png/.jpg/.jpeg/.tif/.tiff file name (any case).
+bool IsImageFile(const std::filesystem::path& path);
+// The one-line input error of an import naming `file`.
+InputError FileError(const std::filesystem::path& file, const std::string& problem);
 
 // (camera id, folder or file), in the order given on the command line.
 using CameraSources = std::vector<std::pair<std::string, std::filesystem::path>>;
@@ -81,7 +98,10 @@ struct ImportSummary {
 
 // Writes the session folder `out` (session::PrepareSessionFolder: a non-empty folder is refused unless
 // `replace_existing`): session.yaml (live), studio.yaml (SaveStudio(studio)), log/features.lclog.
+// view_times_ns: each view's instant (ascending, ≥ 0), logged at that time + 1 s; empty: view k at (k + 1) s. A
+// camera without a frame for a view (HasFrame false) logs none for it.
 ImportSummary WriteImportedSession(const std::filesystem::path& out, const Studio& studio,
-                                   const std::vector<ImportedCamera>& cameras, bool replace_existing);
+                                   const std::vector<ImportedCamera>& cameras, bool replace_existing,
+                                   const std::vector<int64_t>& view_times_ns = {});
 
 }  // namespace lightcap::import
