@@ -2,7 +2,7 @@
 # Depends on proto/ and third-party libraries only; never on edge/, sim/ or host/ (checked at build time).
 set(base_sources base/error.cc base/log.cc)
 set(geometry_sources geometry/rigid3.cc geometry/rotation.cc)
-set(camera_sources camera/camera_model.cc camera/kannala_brandt.cc camera/pinhole_brown_conrady.cc camera/unproject_status.cc
+set(camera_sources camera/camera_model.cc camera/kannala_brandt.cc camera/pinhole_brown_conrady.cc camera/pinhole_rational.cc camera/unproject_status.cc
     camera/sphere_image.cc)
 set(studio_sources studio/studio.cc studio/studio_yaml.cc)
 set(io_sources io/text_file.cc io/yaml_reader.cc io/calibration_file.cc io/filestorage_shape.cc

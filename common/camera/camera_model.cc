@@ -10,6 +10,7 @@ namespace lightcap {
 std::optional<CameraModel> CameraModelFromName(std::string_view name) {
   if (name == PinholeBrownConrady::kName) return PinholeBrownConrady{};
   if (name == KannalaBrandt::kName) return KannalaBrandt{};
+  if (name == PinholeRational::kName) return PinholeRational{};
   return std::nullopt;
 }
 
@@ -21,7 +22,9 @@ int CameraModelNumParams(const CameraModel& model) {
   return std::visit([](const auto& m) { return std::decay_t<decltype(m)>::kNumParams; }, model);
 }
 
-std::string KnownCameraModelNames() { return std::string(PinholeBrownConrady::kName) + ", " + KannalaBrandt::kName; }
+std::string KnownCameraModelNames() {
+  return std::string(PinholeBrownConrady::kName) + ", " + KannalaBrandt::kName + ", " + PinholeRational::kName;
+}
 
 bool ValidateIntrinsics(const CameraIntrinsics& camera, std::string* why) {
   auto fail = [why](const std::string& text) {

@@ -10,18 +10,19 @@
 
 #include "common/camera/kannala_brandt.h"
 #include "common/camera/pinhole_brown_conrady.h"
+#include "common/camera/pinhole_rational.h"
 #include "common/camera/unproject_status.h"
 
 namespace lightcap {
 
 // The camera models lightcap knows. Each alternative is a stateless struct of static functions.
-using CameraModel = std::variant<PinholeBrownConrady, KannalaBrandt>;
+using CameraModel = std::variant<PinholeBrownConrady, KannalaBrandt, PinholeRational>;
 
-// "pinhole_brown_conrady" / "kannala_brandt" → model; nullopt for an unknown name.
+// "pinhole_brown_conrady" / "kannala_brandt" / "pinhole_rational" → model; nullopt for an unknown name.
 std::optional<CameraModel> CameraModelFromName(std::string_view name);
 std::string_view CameraModelName(const CameraModel& model);
 int CameraModelNumParams(const CameraModel& model);
-// "pinhole_brown_conrady, kannala_brandt": for error messages.
+// "pinhole_brown_conrady, kannala_brandt, pinhole_rational": for error messages.
 std::string KnownCameraModelNames();
 
 // Intrinsics of one camera: model, image size in pixels and the model's parameters in its documented order.
@@ -40,7 +41,7 @@ bool ValidateIntrinsics(const CameraIntrinsics& camera, std::string* why);
 
 // The same lens on a sensor read out `factor` times smaller (binning, a preview size): width and height divided,
 // fx, fy divided, pixel centres kept (c' = (c + 0.5)/factor − 0.5); the distortion terms act on normalised
-// coordinates and stay. Both models keep fx fy cx cy first. factor ≥ 1.
+// coordinates and stay. Every model keeps fx fy cx cy first. factor ≥ 1.
 CameraIntrinsics DownscaledIntrinsics(const CameraIntrinsics& camera, int factor);
 
 // Projects p_cam (camera frame) to a pixel with the camera's model (one std::visit); nullopt outside the

@@ -1,6 +1,8 @@
 // Pinhole camera with Brown–Conrady distortion, parameters and maths identical to OpenCV's calib3d.
 #pragma once
 
+#include <Eigen/Core>
+
 #include "common/camera/unproject_status.h"
 
 namespace lightcap {
@@ -55,6 +57,12 @@ struct PinholeBrownConrady {
   static T RadialSlope(const T* params, const T& r2) {
     return T(1) + r2 * (T(3) * params[4] + r2 * (T(5) * params[5] + r2 * (T(7) * params[8])));
   }
+
+  // ∂(x'', y'')/∂(x', y') of Distort at (x', y') = (x, y).
+  static Eigen::Matrix2d DistortJacobian(const double* params, double x, double y);
+
+  // The radial part of the domain at (x', y'): RadialSlope > 0 (Unproject's test at its solution).
+  static bool InDomain(const double* params, double x, double y) { return RadialSlope(params, x * x + y * y) > 0; }
 
   // Projects p_cam (camera frame, any unit of length) to the pixel uv = (u, v). Returns false, leaving uv
   // untouched, outside the domain (see above). T is double or ceres::Jet; the derivatives are exact.

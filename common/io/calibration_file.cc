@@ -241,15 +241,17 @@ CameraIntrinsics ReadIntrinsics(const NodeReader& r, const cv::FileNode& node, c
   std::vector<double> d = r.Vector(node["distortion_coefficients"], d_field);
   const std::size_t want = static_cast<std::size_t>(CameraModelNumParams(model)) - 4;
   const std::string order = ModelDistortionText(model);
-  if (std::holds_alternative<PinholeBrownConrady>(model)) {
-    if (d.size() == 4) d.push_back(0.0);  // OpenCV's 4-coefficient form: k3 = 0
-    if (d.size() == 8 || d.size() == 12 || d.size() == 14) {
+  const bool rational = std::holds_alternative<PinholeRational>(model);
+  if (std::holds_alternative<PinholeBrownConrady>(model) || rational) {
+    if (!rational && d.size() == 4) d.push_back(0.0);  // OpenCV's 4-coefficient form: k3 = 0
+    // OpenCV's longer vectors (8: rational, 12: + thin prism, 14: + tilt) whose extra terms are all zero.
+    if (d.size() > want && (d.size() == 8 || d.size() == 12 || d.size() == 14)) {
       for (std::size_t i = want; i < d.size(); ++i) {
         if (d[i] != 0.0) {
-          r.Fail(d_field, "coefficient " + std::to_string(i) + " = " + Num(d[i]) +
-                              " is not zero: OpenCV's rational, "
-                              "thin-prism and tilt terms are not supported (lightcap uses " +
-                              order + ")");
+          r.Fail(d_field, "coefficient " + std::to_string(i) + " = " + Num(d[i]) + " is not zero: OpenCV's " +
+                              (i < 8 ? "rational terms need model pinhole_rational"
+                                     : "thin-prism and tilt terms are not supported") +
+                              " (" + std::string(CameraModelName(model)) + " has " + order + ")");
         }
       }
       d.resize(want);
@@ -344,6 +346,13 @@ OpenCvCameraCalibration ParseSingle(const cv::FileStorage& fs, const std::string
     const int fisheye = r.Int(root["fisheye_model"], "fisheye_model");
     if (fisheye != 0 && fisheye != 1) r.Fail("fisheye_model", "expected 0 or 1, got " + std::to_string(fisheye));
     if (fisheye == 1) model = KannalaBrandt{};
+  }
+  // OpenCV's sample names no model: 8, 12 or 14 coefficients with a non-zero k4, k5 or k6 are the rational one.
+  if (std::holds_alternative<PinholeBrownConrady>(model) && !NodeReader::Absent(root["distortion_coefficients"])) {
+    const std::vector<double> d = r.Vector(root["distortion_coefficients"], "distortion_coefficients");
+    if ((d.size() == 8 || d.size() == 12 || d.size() == 14) && (d[5] != 0.0 || d[6] != 0.0 || d[7] != 0.0)) {
+      model = PinholeRational{};
+    }
   }
   out.intrinsics = ReadIntrinsics(r, root, "", model);
   if (!NodeReader::Absent(root["avg_reprojection_error"])) {

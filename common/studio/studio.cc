@@ -286,12 +286,7 @@ std::string KnownCameraRoleNames() { return "witness, principal, probe"; }
 std::string_view CameraParamOrder(const CameraModel& model) {
   return std::visit(
       [](const auto& m) -> std::string_view {
-        using M = std::decay_t<decltype(m)>;
-        if constexpr (std::is_same_v<M, KannalaBrandt>) {
-          return "fx fy cx cy k1 k2 k3 k4";
-        } else {
-          return "fx fy cx cy k1 k2 p1 p2 k3";
-        }
+        return std::decay_t<decltype(m)>::kParamOrder;
       },
       model);
 }

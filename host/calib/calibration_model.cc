@@ -22,23 +22,14 @@ std::optional<CalibrationModel> ModelFromName(std::string_view name) {
 
 std::string KnownModelNames() { return "pinhole (pinhole_brown_conrady), pinhole_rational, fisheye (kannala_brandt)"; }
 
-CalibrationModel FromCameraModel(const CameraModel& model) {
-  return std::visit([](const auto& m) -> CalibrationModel { return m; }, model);
-}
+CalibrationModel FromCameraModel(const CameraModel& model) { return model; }
 
-std::optional<CameraIntrinsics> ToCameraIntrinsics(const CalibrationModel& model, int width, int height,
-                                                   const std::vector<double>& params) {
+CameraIntrinsics ToCameraIntrinsics(const CalibrationModel& model, int width, int height,
+                                    const std::vector<double>& params) {
   CameraIntrinsics out;
+  out.model = model;
   out.width = width;
   out.height = height;
-  if (std::holds_alternative<PinholeRational>(model)) {
-    if (params.size() != 12 || params[9] != 0 || params[10] != 0 || params[11] != 0) return std::nullopt;
-    out.model = PinholeBrownConrady{};
-    out.params.assign(params.begin(), params.begin() + 9);
-    return out;
-  }
-  out.model =
-      std::holds_alternative<KannalaBrandt>(model) ? CameraModel(KannalaBrandt{}) : CameraModel(PinholeBrownConrady{});
   out.params = params;
   return out;
 }

@@ -1,4 +1,4 @@
-// The camera models calibration estimates: common/'s two (CameraModel) plus OpenCV's rational pinhole model.
+// The camera models calibration estimates: common/camera's (CameraModel), with the names the CLI accepts.
 #pragma once
 
 #include <Eigen/Core>
@@ -9,12 +9,12 @@
 #include <variant>
 
 #include "common/camera/camera_model.h"
-#include "host/calib/pinhole_rational.h"
 
 namespace lightcap::calib {
 
-// One std::variant, visited once per use (STYLE): each alternative has kName, kNumParams and a templated Project.
-using CalibrationModel = std::variant<PinholeBrownConrady, KannalaBrandt, PinholeRational>;
+// common/camera's std::variant, visited once per use (STYLE): each alternative has kName, kNumParams and a
+// templated Project.
+using CalibrationModel = CameraModel;
 
 std::string_view ModelName(const CalibrationModel& model);
 int ModelNumParams(const CalibrationModel& model);
@@ -25,10 +25,9 @@ std::optional<CalibrationModel> ModelFromName(std::string_view name);
 std::string KnownModelNames();
 
 CalibrationModel FromCameraModel(const CameraModel& model);
-// common/'s model for `params` of `model`: the same model, or for pinhole_rational with k4 = k5 = k6 = 0 the
-// pinhole one (params shortened to 9). nullopt when the rational terms are not zero (no common/ model holds them).
-std::optional<CameraIntrinsics> ToCameraIntrinsics(const CalibrationModel& model, int width, int height,
-                                                   const std::vector<double>& params);
+// The intrinsics of `params` of `model` (the estimate's vector, in the model's order).
+CameraIntrinsics ToCameraIntrinsics(const CalibrationModel& model, int width, int height,
+                                    const std::vector<double>& params);
 
 // Pixel of p_cam (camera frame) with the model's Project; false outside its domain.
 bool ProjectPoint(const CalibrationModel& model, const double* params, const Eigen::Vector3d& p_cam,

@@ -219,14 +219,8 @@ MultiCameraCalibration ToMultiCameraCalibration(const CalibrationData& data, con
     CalibratedCamera cam;
     cam.id = data.cameras[c].id;
     cam.role = data.cameras[c].role;
-    const std::optional<CameraIntrinsics> intrinsics = ToCameraIntrinsics(
-        data.cameras[c].model, data.cameras[c].width, data.cameras[c].height, result.estimate.intrinsics[c]);
-    if (!intrinsics) {
-      throw InputError(CameraName(data, c) + ": the " + std::string(ModelName(data.cameras[c].model)) +
-                       " model cannot be written to a calibration file (lightcap.calibration/1 has no rational "
-                       "terms); calibrate it as pinhole_brown_conrady");
-    }
-    cam.intrinsics = *intrinsics;
+    cam.intrinsics = ToCameraIntrinsics(data.cameras[c].model, data.cameras[c].width, data.cameras[c].height,
+                                        result.estimate.intrinsics[c]);
     AssignPose(result.estimate.T_world_cam[c], &cam.T_world_cam);
     if (s.covariance_ok && c < static_cast<int>(s.intrinsics_covariance.size()) &&
         s.intrinsics_covariance[c].rows() >= static_cast<int>(cam.intrinsics.params.size())) {

@@ -44,7 +44,8 @@ void ParseSize(const std::string& text, int* width, int* height) {
 CameraModel ParseModel(const std::string& name) {
   if (name == "pinhole") return PinholeBrownConrady{};
   if (name == "fisheye") return KannalaBrandt{};
-  throw InputError("--model: expected pinhole or fisheye, got '" + name + "'");
+  if (const std::optional<CameraModel> model = CameraModelFromName(name)) return *model;
+  throw InputError("--model: expected pinhole, fisheye or one of " + KnownCameraModelNames() + ", got '" + name + "'");
 }
 
 import::CameraSources Sources(const std::vector<std::pair<std::string, std::string>>& given){import::CameraSources out;
@@ -102,7 +103,7 @@ void RegisterImportCommand(CLI::App& app, CommandAction* action) {
   cmd->add_option("--studio", args->studio, "studio description: cameras, sizes, pattern (docs/formats.md)");
   cmd->add_option("--pattern", args->pattern,
                   "without --studio: acircles:ROWSxCOLS:SPACING_M or chessboard:ROWSxCOLS:SQUARE_M (inner corners)");
-  cmd->add_option("--model", args->model, "without --studio: pinhole (default) or fisheye");
+  cmd->add_option("--model", args->model, "without --studio: pinhole (default), pinhole_rational or fisheye");
   cmd->add_option("--size", args->size, "image size WIDTHxHEIGHT of cameras given by detection files");
   cmd->add_option("--camera", args->folders, "ID FOLDER: a camera's images; the folders are one synchronised set");
   cmd->add_option("--opencv-multiview", args->multiview, "ID FILE: a camera's OpenCV multiview detections");

@@ -1,4 +1,5 @@
 // lightcap intrinsics: one camera's intrinsics from images of a calibration pattern (docs/cli.md, docs/calibration.md).
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
 #include <charconv>
@@ -30,24 +31,6 @@ struct IntrinsicsArgs {
   double sigma_px = 0.5;
 };
 
-// OpenCV's sample layout for the rational model, which common/io's writer does not hold (8 coefficients).
-void WriteRationalOpenCvFile(const calib::CalibrationData& data, const calib::CalibrationResult& r,
-                             const CalibrationPattern& pattern, const std::filesystem::path& path) {
-  cv::FileStorage fs(path.string(), cv::FileStorage::WRITE);
-  if (!fs.isOpened()) throw InputError(InputLocation{path.string(), 0, ""}, "cannot write the calibration file");
-  const std::vector<double>& p = r.estimate.intrinsics[0];
-  const std::time_t now = std::time(nullptr);
-  char when[64];
-  std::strftime(when, sizeof(when), "%c", std::localtime(&now));
-  fs << "calibration_time" << when << "nframes" << static_cast<int>(data.observations.size());
-  fs << "image_width" << data.cameras[0].width << "image_height" << data.cameras[0].height;
-  fs << "board_width" << pattern.cols << "board_height" << pattern.rows << "square_size" << pattern.spacing_m;
-  fs << "flags" << 16384 /* CALIB_RATIONAL_MODEL */ << "fisheye_model" << 0;
-  fs << "camera_matrix" << cv::Mat(cv::Matx33d(p[0], 0, p[2], 0, p[1], p[3], 0, 0, 1));
-  fs << "distortion_coefficients" << cv::Mat(std::vector<double>(p.begin() + 4, p.end()), true);
-  fs << "avg_reprojection_error" << r.summary.rms_px;
-}
-
 int Run(const IntrinsicsArgs& args) {
   const std::optional<calib::CalibrationModel> model = calib::ModelFromName(args.model);
   if (!model) {
@@ -75,19 +58,16 @@ int Run(const IntrinsicsArgs& args) {
   for (const std::string& n : result.notes) std::fprintf(stderr, "lightcap: note: %s\n", n.c_str());
 
   const std::filesystem::path out(args.out);
-  if (std::holds_alternative<calib::PinholeRational>(*model)) {
-    WriteRationalOpenCvFile(data, result, pattern, out);
-  } else {
-    OpenCvCameraCalibration file;
-    file.intrinsics = *calib::ToCameraIntrinsics(*model, data.cameras[0].width, data.cameras[0].height,
-                                                 result.estimate.intrinsics[0]);
-    file.avg_reprojection_error_px = result.summary.rms_px;
-    file.nframes = static_cast<int>(data.observations.size());
-    file.board_width = pattern.cols;
-    file.board_height = pattern.rows;
-    file.square_size = pattern.spacing_m;
-    WriteOpenCvCalibrationFile(file, out);
-  }
+  OpenCvCameraCalibration file;
+  file.intrinsics = calib::ToCameraIntrinsics(*model, data.cameras[0].width, data.cameras[0].height,
+                                              result.estimate.intrinsics[0]);
+  file.avg_reprojection_error_px = result.summary.rms_px;
+  file.nframes = static_cast<int>(data.observations.size());
+  file.board_width = pattern.cols;
+  file.board_height = pattern.rows;
+  file.square_size = pattern.spacing_m;
+  if (std::holds_alternative<PinholeRational>(*model)) file.flags = cv::CALIB_RATIONAL_MODEL;
+  WriteOpenCvCalibrationFile(file, out);
   const std::filesystem::path stem = out.parent_path() / out.stem();
   WriteTextFileAtomically(stem.string() + "_summary.yaml", calib::CalibrationSummaryYaml(data, result));
   calib::WriteCalibrationReport(data, result, stem.string() + "_report");

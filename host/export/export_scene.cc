@@ -20,7 +20,8 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-bool IsPinhole(const CameraIntrinsics& c) { return std::holds_alternative<PinholeBrownConrady>(c.model); }
+// Pinhole projection (Brown–Conrady or rational): exported as a perspective camera.
+bool IsPinhole(const CameraIntrinsics& c) { return !std::holds_alternative<KannalaBrandt>(c.model); }
 
 // The light as exported, or nullopt with *why when lights.json lacks a number the export needs.
 std::optional<ExportLight> ToExportLight(const lights::LightRecord& r, bool photometric, std::string* why) {
