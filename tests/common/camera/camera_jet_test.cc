@@ -11,6 +11,7 @@
 
 #include "common/camera/kannala_brandt.h"
 #include "common/camera/pinhole_brown_conrady.h"
+#include "common/camera/pinhole_rational.h"
 #include "tests/common/camera/camera_test_params.h"
 #include "tests/testing/test_support.h"
 
@@ -121,6 +122,19 @@ TEST(CameraJetTest, FisheyeJacobianMatchesCentralDifferencesPast90DegreesAndOnAx
       x << d * std::sin(theta) * std::cos(phi), d * std::sin(theta) * std::sin(phi), d * std::cos(theta), params_vec;
       ExpectJacobianMatchesNumeric<KannalaBrandt>(x);
     }
+  }
+}
+
+TEST(CameraJetTest, RationalJacobianMatchesCentralDifferences) {
+  std::mt19937_64 rng = testing::TestRng();
+  // Points over the rational witness's field of view (|x'| ≤ 1.0, |y'| ≤ 0.55 reach its image corners).
+  std::uniform_real_distribution<double> xn(-1.0, 1.0), yn(-0.55, 0.55), depth(0.5, 20);
+  VarVector<PinholeRational> x;
+  for (int i = 0; i < 1000; ++i) {
+    const double z = depth(rng);
+    x << (i == 0 ? 0.0 : xn(rng)) * z, (i == 0 ? 0.0 : yn(rng)) * z, z,
+        Eigen::Map<const Eigen::Matrix<double, 12, 1>>(testing::kRationalParams.data());
+    ExpectJacobianMatchesNumeric<PinholeRational>(x);
   }
 }
 

@@ -17,13 +17,19 @@ CameraIntrinsics Witness() {
           std::vector<double>(testing::kWitnessParams.begin(), testing::kWitnessParams.end())};
 }
 
+CameraIntrinsics Rational() {
+  return {PinholeRational{}, testing::kWitnessWidth, testing::kWitnessHeight,
+          std::vector<double>(testing::kRationalParams.begin(), testing::kRationalParams.end())};
+}
+
 CameraIntrinsics Probe() {
   return {KannalaBrandt{}, testing::kProbeWidth, testing::kProbeHeight,
           std::vector<double>(testing::kProbeParams.begin(), testing::kProbeParams.end())};
 }
 
 TEST(CameraModelTest, NamesAndParameterCountsRoundTrip) {
-  for (const CameraModel& model : {CameraModel(PinholeBrownConrady{}), CameraModel(KannalaBrandt{})}) {
+  for (const CameraModel& model :
+       {CameraModel(PinholeBrownConrady{}), CameraModel(KannalaBrandt{}), CameraModel(PinholeRational{})}) {
     const auto back = CameraModelFromName(CameraModelName(model));
     ASSERT_TRUE(back.has_value());
     EXPECT_EQ(back->index(), model.index());
@@ -31,13 +37,20 @@ TEST(CameraModelTest, NamesAndParameterCountsRoundTrip) {
   EXPECT_EQ(CameraModelNumParams(PinholeBrownConrady{}), 9);
   EXPECT_EQ(CameraModelNumParams(KannalaBrandt{}), 8);
   EXPECT_FALSE(CameraModelFromName("fishy").has_value());
-  EXPECT_EQ(KnownCameraModelNames(), "pinhole_brown_conrady, kannala_brandt");
+  EXPECT_EQ(CameraModelNumParams(PinholeRational{}), 12);
+  EXPECT_EQ(CameraModelName(PinholeRational{}), "pinhole_rational");
+  EXPECT_EQ(KnownCameraModelNames(), "pinhole_brown_conrady, kannala_brandt, pinhole_rational");
 }
 
 TEST(CameraModelTest, ValidateIntrinsicsSaysWhatIsWrong) {
   std::string why;
   EXPECT_TRUE(ValidateIntrinsics(Witness(), &why)) << why;
   EXPECT_TRUE(ValidateIntrinsics(Probe(), &why)) << why;
+  EXPECT_TRUE(ValidateIntrinsics(Rational(), &why)) << why;
+  CameraIntrinsics rational = Rational();
+  rational.params.resize(9);
+  EXPECT_FALSE(ValidateIntrinsics(rational, &why));
+  EXPECT_EQ(why, "pinhole_rational expects 12 params (fx fy cx cy k1 k2 p1 p2 k3 k4 k5 k6), got 9");
 
   CameraIntrinsics camera = Probe();
   camera.params.resize(5);
@@ -63,7 +76,7 @@ TEST(CameraModelTest, ValidateIntrinsicsSaysWhatIsWrong) {
 
 TEST(CameraModelTest, RuntimeProjectAndUnprojectAreTheModelsOwn) {
   const Eigen::Vector3d p_cam(0.4, -0.3, 2.0);
-  for (const CameraIntrinsics& camera : {Witness(), Probe()}) {
+  for (const CameraIntrinsics& camera : {Witness(), Probe(), Rational()}) {
     SCOPED_TRACE(std::string(CameraModelName(camera.model)));
     const std::optional<Eigen::Vector2d> uv = Project(camera, p_cam);
     ASSERT_TRUE(uv.has_value());
@@ -72,6 +85,9 @@ TEST(CameraModelTest, RuntimeProjectAndUnprojectAreTheModelsOwn) {
     if (std::holds_alternative<PinholeBrownConrady>(camera.model)) {
       ASSERT_TRUE(PinholeBrownConrady::Project(camera.params.data(), p_cam.data(), expected.data()));
       ASSERT_TRUE(PinholeBrownConrady::Unproject(camera.params.data(), uv->data(), expected_bearing.data()).ok());
+    } else if (std::holds_alternative<PinholeRational>(camera.model)) {
+      ASSERT_TRUE(PinholeRational::Project(camera.params.data(), p_cam.data(), expected.data()));
+      ASSERT_TRUE(PinholeRational::Unproject(camera.params.data(), uv->data(), expected_bearing.data()).ok());
     } else {
       ASSERT_TRUE(KannalaBrandt::Project(camera.params.data(), p_cam.data(), expected.data()));
       ASSERT_TRUE(KannalaBrandt::Unproject(camera.params.data(), uv->data(), expected_bearing.data()).ok());
@@ -97,7 +113,7 @@ TEST(CameraModelTest, WrongParameterCountIsRefusedNotRead) {
 
 // A downscaled camera sees every ray at the same place of the smaller image: p' = (p + 0.5)/factor − 0.5.
 TEST(CameraModelTest, DownscaledIntrinsicsKeepTheRaysOfEveryPixel) {
-  for (const CameraIntrinsics& full : {Witness(), Probe()}) {
+  for (const CameraIntrinsics& full : {Witness(), Probe(), Rational()}) {
     for (const int factor : {2, 4}) {
       const CameraIntrinsics small = DownscaledIntrinsics(full, factor);
       EXPECT_EQ(small.width, full.width / factor);

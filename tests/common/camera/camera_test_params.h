@@ -26,4 +26,12 @@ inline constexpr int kRosFisheyeHeight = 503;
 inline constexpr std::array<double, 8> kRosFisheyeParams = {290.050152, 289.392837, 399.938345, 273.885669,
                                                             -0.030464,  -0.019695,  0.002098,   0.001030};
 
+// A 1920×1080 wide-angle witness with OpenCV's rational model (fx fy cx cy k1 k2 p1 p2 k3 k4 k5 k6): cam_0 of
+// OpenCV's 3cams-one-line set as `lightcap calibrate` fits it (shared data opencv_multiview_acircles); numerator
+// and denominator large and nearly cancelling (net k1 ≈ −0.40), as OpenCV's CALIB_RATIONAL_MODEL fits are.
+inline constexpr std::array<double, 12> kRationalParams = {
+    1141.5927861955456, 1133.5742039888255, 946.35670752300769, 542.71617591406186,
+    3.7306133762539053, 1.3271256205263615, 1.2618101492889992e-04, 1.1365401771707369e-04,
+    2.8137247176673551e-02, 4.1334365431966820, 2.7203523804453975, 0.27504779792733564};
+
 }  // namespace lightcap::testing
