@@ -1,4 +1,4 @@
-# expect: unknown_model.yaml:13: cameras[1].intrinsics.model: unknown camera model 'fishy' (allowed: pinhole_brown_conrady, kannala_brandt)
+# expect: unknown_model.yaml:13: cameras[1].intrinsics.model: unknown camera model 'fishy' (allowed: pinhole_brown_conrady, kannala_brandt, pinhole_rational)
 format: lightcap.studio/1
 cameras:
   - id: w0

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
 #include <bit>
@@ -40,12 +41,16 @@ MultiCameraCalibration RandomCalibration(std::mt19937_64& rng) {
     cam.id = "cam" + std::to_string(i);
     cam.role = i == 2 ? CameraRole::kPrincipal : CameraRole::kWitness;
     const bool fisheye = i == 1;
-    cam.intrinsics.model = fisheye ? CameraModel(KannalaBrandt{}) : CameraModel(PinholeBrownConrady{});
+    const bool rational = i == 0;
+    cam.intrinsics.model = fisheye    ? CameraModel(KannalaBrandt{})
+                           : rational ? CameraModel(PinholeRational{})
+                                      : CameraModel(PinholeBrownConrady{});
     cam.intrinsics.width = 1920;
     cam.intrinsics.height = 1080;
     cam.intrinsics.params = {Awkward(rng, 800, 2000), Awkward(rng, 800, 2000), Awkward(rng, 900, 1000),
                              Awkward(rng, 500, 600)};
-    for (int k = 0; k < (fisheye ? 4 : 5); ++k) cam.intrinsics.params.push_back(Awkward(rng, -0.3, 0.3) * 1e-3);
+    for (int k = 0; k < CameraModelNumParams(cam.intrinsics.model) - 4; ++k)
+      cam.intrinsics.params.push_back(Awkward(rng, -0.3, 0.3) * 1e-3);
     cam.intrinsics.params[5] = -0.0;  // stored as +0 (see WrittenBits)
     const Eigen::Vector3d axis = Eigen::Vector3d(Awkward(rng, -1, 1), Awkward(rng, -1, 1), 1).normalized();
     cam.T_world_cam = Rigid3d::FromAngleAxisTranslation(
@@ -181,14 +186,14 @@ TEST(CalibrationFileTest, OurRoundTripPreservesEveryDouble) {
 }
 
 // The optional joint covariance: a random symmetric positive semi-definite matrix over the three cameras' blocks
-// (6 + 9, 6 + 8, 6 + 9) comes back bit-identical; the wrong size, an asymmetric matrix or a negative variance is an
+// (6 + 12, 6 + 8, 6 + 9) comes back bit-identical; the wrong size, an asymmetric matrix or a negative variance is an
 // error naming the node.
 TEST(CalibrationFileTest, JointCovarianceRoundTripsAndIsChecked) {
   std::mt19937_64 rng = testing::TestRng();
   MultiCameraCalibration calibration = RandomCalibration(rng);
   const int n = calibration.JointCovarianceOffset(calibration.cameras.size());
-  EXPECT_EQ(n, 15 + 14 + 15);
-  EXPECT_EQ(calibration.JointCovarianceOffset(1), 15);
+  EXPECT_EQ(n, 18 + 14 + 15);
+  EXPECT_EQ(calibration.JointCovarianceOffset(1), 18);
   Eigen::MatrixXd a(n, n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) a(i, j) = Awkward(rng, -1, 1) * 1e-4;
@@ -204,7 +209,7 @@ TEST(CalibrationFileTest, JointCovarianceRoundTripsAndIsChecked) {
 
   MultiCameraCalibration bad = calibration;
   bad.joint_covariance = Eigen::MatrixXd::Identity(n - 1, n - 1);
-  EXPECT_NE(ErrorOf([&] { WriteCalibrationFile(bad, path); }).find("joint_covariance: expected a 44x44 matrix"),
+  EXPECT_NE(ErrorOf([&] { WriteCalibrationFile(bad, path); }).find("joint_covariance: expected a 47x47 matrix"),
             std::string::npos);
   bad.joint_covariance = Eigen::MatrixXd::Identity(n, n);
   (*bad.joint_covariance)(0, 1) = 0.5;
@@ -305,6 +310,72 @@ TEST(CalibrationFileTest, AcceptsOpenCvDistortionVariants) {
   EXPECT_EQ(ReadCalibrationFile(c).cameras[0].intrinsics.params.size(), 9u);
 }
 
+// The rational model (OpenCV's CALIB_RATIONAL_MODEL) in both layouts: OpenCV reads K and the 8 coefficients
+// and its projectPoints lands where lightcap's Project does (1e-9 px: formula, not rounding, see
+// tests/common/camera); lightcap reads OpenCV's 8-coefficient sample layout as the rational model.
+TEST(CalibrationFileTest, RationalModelIsWhatOpenCvReads) {
+  const std::vector<double> params = {1141.59, 1133.57, 946.36, 542.72, 3.7306, 1.3271,
+                                      1.26e-4, 1.14e-4, 0.028137, 4.1334, 2.7204, 0.27505};
+  MultiCameraCalibration calibration;
+  CalibratedCamera cam;
+  cam.id = "wide";
+  cam.intrinsics = {PinholeRational{}, 1920, 1080, params};
+  calibration.cameras.push_back(cam);
+  const std::filesystem::path path = testing::ScratchDir() / "rational.yaml";
+  WriteCalibrationFile(calibration, path);
+  const MultiCameraCalibration back = ReadCalibrationFile(path);
+  EXPECT_EQ(CameraModelName(back.cameras[0].intrinsics.model), "pinhole_rational");
+  EXPECT_EQ(back.cameras[0].intrinsics.params, params);
+
+  cv::FileStorage fs(path.string(), cv::FileStorage::READ);
+  cv::Mat k, d;
+  fs["cameras"][0]["camera_matrix"] >> k;
+  fs["cameras"][0]["distortion_coefficients"] >> d;
+  EXPECT_EQ(static_cast<std::string>(fs["cameras"][0]["model"]), "pinhole_rational");
+  ASSERT_EQ(d.size(), cv::Size(8, 1));
+  const std::vector<cv::Point3d> points = {{0.3, -0.2, 1.0}, {-0.8, 0.45, 1.0}, {0.0, 0.0, 2.0}, {0.9, 0.5, 1.0}};
+  std::vector<cv::Point2d> cv_uv;
+  cv::projectPoints(points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, d, cv_uv);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::optional<Eigen::Vector2d> uv =
+        Project(back.cameras[0].intrinsics, Eigen::Vector3d(points[i].x, points[i].y, points[i].z));
+    ASSERT_TRUE(uv.has_value());
+    EXPECT_LE((*uv - Eigen::Vector2d(cv_uv[i].x, cv_uv[i].y)).norm(), 1e-9) << i;
+  }
+
+  // The single-camera layout: written with CALIB_RATIONAL_MODEL's flag as the caller sets it, 8 × 1 as OpenCV's
+  // sample writes it, and read back as the rational model (the layout names no model: k4..k6 ≠ 0 say it).
+  OpenCvCameraCalibration single;
+  single.intrinsics = cam.intrinsics;
+  single.flags = cv::CALIB_RATIONAL_MODEL;
+  const std::filesystem::path one = testing::ScratchDir() / "rational_single.yml";
+  WriteOpenCvCalibrationFile(single, one);
+  cv::FileStorage fs1(one.string(), cv::FileStorage::READ);
+  fs1["distortion_coefficients"] >> d;
+  EXPECT_EQ(d.size(), cv::Size(1, 8));
+  EXPECT_EQ(static_cast<int>(fs1["flags"]), cv::CALIB_RATIONAL_MODEL);
+  const CameraIntrinsics read = ReadCameraIntrinsics(one);
+  EXPECT_EQ(CameraModelName(read.model), "pinhole_rational");
+  EXPECT_EQ(read.params, params);
+  // 14 coefficients (OpenCV's full vector) with zero thin-prism and tilt terms are the rational model too.
+  cv::Mat d14 = cv::Mat::zeros(14, 1, CV_64F);
+  for (int i = 0; i < 8; ++i) d14.at<double>(i) = params[static_cast<std::size_t>(4 + i)];
+  {
+    cv::FileStorage out(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    out << "image_width" << 1920 << "image_height" << 1080 << "camera_matrix" << k << "distortion_coefficients"
+        << d14;
+    const std::filesystem::path p14 = WriteText("rational14.yml", out.releaseAndGetString());
+    EXPECT_EQ(ReadCameraIntrinsics(p14).params, params);
+  }
+  d14.at<double>(9) = 1e-3;  // s2: a thin-prism term
+  cv::FileStorage out(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  out << "image_width" << 1920 << "image_height" << 1080 << "camera_matrix" << k << "distortion_coefficients" << d14;
+  const std::filesystem::path prism = WriteText("prism.yml", out.releaseAndGetString());
+  EXPECT_EQ(ErrorOf([&] { ReadCameraIntrinsics(prism); }),
+            prism.string() + ": distortion_coefficients: coefficient 9 = 0.001 is not zero: OpenCV's thin-prism and "
+                             "tilt terms are not supported (pinhole_rational has k1 k2 p1 p2 k3 k4 k5 k6)");
+}
+
 TEST(CalibrationFileTest, ErrorsNameFileAndNode) {
   const auto error_of_text = [](const std::string& name, const std::string& text) {
     const std::filesystem::path path = WriteText(name, text);
@@ -323,8 +394,8 @@ TEST(CalibrationFileTest, ErrorsNameFileAndNode) {
             "pinhole_brown_conrady, got 3");
   EXPECT_EQ(error_of_text("r.yaml",
                           OneCameraText({}, {}, cv::Mat(cv::Matx<double, 1, 8>(0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0, 0)))),
-            "r.yaml: cameras[0].distortion_coefficients: coefficient 5 = 0.6 is not zero: OpenCV's "
-            "rational, thin-prism and tilt terms are not supported (lightcap uses k1 k2 p1 p2 k3)");
+            "r.yaml: cameras[0].distortion_coefficients: coefficient 5 = 0.6 is not zero: OpenCV's rational terms "
+            "need model pinhole_rational (pinhole_brown_conrady has k1 k2 p1 p2 k3)");
   EXPECT_EQ(error_of_text("u.yaml", OneCameraText([](cv::FileStorage& fs) { fs << "rms_pix" << 0.3; })),
             "u.yaml: cameras[0].rms_pix: unknown node 'rms_pix' (did you mean 'rms_px'? known: id, role, model, "
             "image_width, image_height, camera_matrix, distortion_coefficients, T_world_cam, intrinsics_sigma, "
@@ -421,7 +492,8 @@ TEST(CalibrationFileTest, WriterRefusesInvalidCalibrations) {
   calibration.cameras[0].intrinsics.params.pop_back();
   EXPECT_EQ(
       ErrorOf([&] { WriteCalibrationFile(calibration, path); }),
-      path.string() + ": cameras[0].params: expected 9 parameters (fx fy cx cy k1 k2 p1 p2 k3), got 8 (not written)");
+      path.string() +
+          ": cameras[0].params: expected 12 parameters (fx fy cx cy k1 k2 p1 p2 k3 k4 k5 k6), got 11 (not written)");
   calibration = RandomCalibration(rng);
   calibration.cameras[0].T_world_cam.rotation.coeffs() *= 2.0;  // breaks the unit-quaternion invariant
   EXPECT_EQ(ErrorOf([&] {

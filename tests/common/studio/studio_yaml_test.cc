@@ -248,6 +248,30 @@ TEST(StudioYamlTest, MinimalStudioParses) {
   EXPECT_FALSE(s.radiometric_alpha.has_value());
 }
 
+// OpenCV's rational model (CALIB_RATIONAL_MODEL) in a studio: 12 parameters in OpenCV's order, every double kept;
+// the wrong count names the model's order.
+TEST(StudioYamlTest, RationalModelRoundTrips) {
+  Studio studio = LoadStudio(ExamplePath());
+  studio.cameras[0].intrinsics.model = PinholeRational{};
+  studio.cameras[0].intrinsics.params = {1141.5927861955456, 1133.5742039888255, 946.35670752300769,
+                                         542.71617591406186, 3.7306133762539053, 1.3271256205263615,
+                                         1.2618101492889992e-04, 1.1365401771707369e-04, 2.8137247176673551e-02,
+                                         4.1334365431966820, 2.7203523804453975, 1.0 / 3.0};
+  const std::filesystem::path path = testing::ScratchDir() / "studio.yaml";
+  SaveStudio(studio, path);
+  EXPECT_NE(ReadTextFile(path).find("model: pinhole_rational"), std::string::npos);
+  const Studio loaded = LoadStudio(path);
+  ExpectSameStudio(studio, loaded);
+  EXPECT_EQ(CameraModelName(loaded.cameras[0].intrinsics.model), "pinhole_rational");
+  const std::string m = Replace(kMinimal, "model: pinhole_brown_conrady", "model: pinhole_rational");
+  EXPECT_EQ(ParseError(m), "s.yaml:9: cameras[0].intrinsics.params: expected 12 numbers (fx fy cx cy k1 k2 p1 p2 k3 "
+                           "k4 k5 k6) for pinhole_rational, got 9");
+  EXPECT_EQ(ParseStudio(Replace(m, "0, 0, 0, 0, 0]", "0, 0, 0, 0, 0, 0.5, 0, 0]"), "s.yaml")
+                .cameras[0]
+                .intrinsics.params.size(),
+            12u);
+}
+
 TEST(StudioYamlTest, ErrorsNameTheFieldAndItsLine) {
   const std::string m = kMinimal;
   EXPECT_EQ(ParseError(Replace(m, "role: witness", "role: wittness")),
