@@ -53,8 +53,9 @@ TEST(CalibrationOutputs, FilesRoundTrip) {
   std::filesystem::remove_all(dir);
 }
 
-// A rational-model camera whose denominator is not zero cannot go into calibration.yaml: a one-line error.
-TEST(CalibrationOutputs, RationalModelRefusedByCalibrationFile) {
+// A rational-model camera goes into calibration.yaml as pinhole_rational with its 12 parameters and σs, and reads
+// back bit-identically (docs/formats.md).
+TEST(CalibrationOutputs, RationalModelWrittenToCalibrationFile) {
   SyntheticSceneOptions o;
   o.num_cameras = 2;
   o.num_views = 10;
@@ -62,12 +63,17 @@ TEST(CalibrationOutputs, RationalModelRefusedByCalibrationFile) {
   o.seed = testing::TestSeed();
   const SyntheticScene scene = MakeSyntheticScene(o);
   const CalibrationResult r = Calibrate(scene.data);
-  try {
-    ToMultiCameraCalibration(scene.data, r);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot be written to a calibration file"), std::string::npos) << e.what();
+  const std::filesystem::path dir = testing::ScratchDir();
+  WriteCalibrationOutputs(scene.data, r, dir);
+  const MultiCameraCalibration file = ReadCalibrationFile(dir / kCalibrationFile);
+  ASSERT_EQ(file.cameras.size(), 2u);
+  for (int c = 0; c < 2; ++c) {
+    const CalibratedCamera& cam = file.cameras[c];
+    EXPECT_EQ(CameraModelName(cam.intrinsics.model), "pinhole_rational");
+    EXPECT_EQ(cam.intrinsics.params, r.estimate.intrinsics[c]);  // 17 digits: bit-identical
+    EXPECT_EQ(cam.intrinsics_sigma.size(), 12u);
   }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

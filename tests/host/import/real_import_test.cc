@@ -330,15 +330,22 @@ const ReferencePose kReferences[] = {
       0.0145944792515729, 0.03929051872229011, -0.0156170561181697, 0.9991057815350362},
      {1.007213763725429, 0.01645068247976361, 0.05394643957910365}}};
 
-// studio.yaml has no rational camera model (docs/calibration.md "models"), so a session calibrates these wide-angle
-// lenses with pinhole_brown_conrady: the library-level test's figures (rational model, RMS ≤ 0.2 px, 0.05° / 1 mm)
-// are out of reach of any session. What import must guarantee is that the processes give exactly what the library
-// gives on the same detections: the CLI's calibration.yaml is compared with calib::Calibrate run here on the
-// session import wrote (same model, same options), and both are printed against OpenCV's reference.
-TEST(RealMultiviewImport, ProcessesGiveTheLibraryFigures) {
-  LIGHTCAP_REQUIRE_DATA(data, "opencv_multiview_acircles/3cams-one-line");
-  const std::filesystem::path session = testing::ScratchDir() / "session";
-  std::string args = "import --out " + session.string() + " --pattern acircles:11x8:0.04 --size 1920x1080";
+// One camera's pose against OpenCV's reference (rotation R_c_0; centre −Rᵀ·T in cam_0's frame, as OpenCV's test
+// and the library-level one compare them) and against calib::Calibrate on the same session.
+struct MultiviewPose {
+  double deg = 0, mm = 0;          // against the reference
+  double lib_deg = 0, lib_mm = 0;  // CLI against library
+};
+
+// 3cams-one-line through `lightcap import --model MODEL` and `lightcap calibrate --per-camera-intrinsics` (OpenCV's
+// procedure) as processes, and calib::Calibrate run here on the session import wrote (same model, same options).
+// Checks what does not depend on the model (the frame counts, CLI = library to the file's 17 digits) and returns
+// the poses of cam_1 and cam_3 and the overall RMS for the caller's bars.
+void RunMultiview(const std::filesystem::path& data, const std::string& model, MultiviewPose poses[2],
+                  double* rms_px) {
+  const std::filesystem::path session = testing::ScratchDir() / ("session_" + model);
+  std::string args =
+      "import --out " + session.string() + " --pattern acircles:11x8:0.04 --size 1920x1080 --model " + model;
   for (const char* id : {"cam_0", "cam_1", "cam_3"})
     args += std::string(" --opencv-multiview ") + id + " " + (data / (std::string(id) + ".json")).string();
   const testing::CommandResult imported = Lightcap(args);
@@ -353,42 +360,73 @@ TEST(RealMultiviewImport, ProcessesGiveTheLibraryFigures) {
   std::printf("%s", run.out.c_str());
 
   const session::SessionPaths paths(session);
+  const Studio studio = session::ReadSessionStudio(paths);
+  for (const StudioCamera& cam : studio.cameras) EXPECT_EQ(CameraModelName(cam.intrinsics.model), model) << cam.id;
   calib::SessionInputOptions input;
   input.floor_view = std::nullopt;
   calib::SessionInputReport report;
-  const calib::CalibrationData lib_data =
-      calib::ReadSessionObservations(paths, session::ReadSessionStudio(paths), input, &report);
+  const calib::CalibrationData lib_data = calib::ReadSessionObservations(paths, studio, input, &report);
   calib::CalibrationOptions options;
   options.joint_intrinsics = false;
   const calib::CalibrationResult lib = calib::Calibrate(lib_data, options);
 
   const MultiCameraCalibration c = ReadCalibrationFile(paths.OutDir() / "calibration.yaml");
   const Rigid3d& T_w_0 = CameraOf(c, "cam_0").T_world_cam;
-  for (const ReferencePose& ref : kReferences) {
+  for (int r = 0; r < 2; ++r) {
+    const ReferencePose& ref = kReferences[r];
     const CalibratedCamera& cam = CameraOf(c, ref.camera);
+    EXPECT_EQ(CameraModelName(cam.intrinsics.model), model) << ref.camera;
     const Rigid3d T_c_0 = cam.T_world_cam.Inverse() * T_w_0;
-    // As OpenCV's test (and the library-level one) compares them: rotations R_c_0, centres −Rᵀ·T in cam_0's frame.
-    double deg = 0, mm = 0;
-    PoseDifference(T_c_0, ref.R, ref.T, &deg, &mm);
-    mm = (T_c_0.Inverse().translation -
-          Eigen::Vector3d(-(ref.R.t() * ref.T)[0], -(ref.R.t() * ref.T)[1], -(ref.R.t() * ref.T)[2]))
-             .norm() *
-         1e3;
-    const int k = ref.camera == std::string("cam_1") ? 1 : 2;
+    MultiviewPose& p = poses[r];
+    PoseDifference(T_c_0, ref.R, ref.T, &p.deg, &p.mm);
+    const cv::Vec3d centre = -(ref.R.t() * ref.T);
+    p.mm = (T_c_0.Inverse().translation - Eigen::Vector3d(centre[0], centre[1], centre[2])).norm() * 1e3;
+    const int k = r + 1;  // data order: cam_0, cam_1, cam_3
     const Rigid3d lib_T_c_0 = lib.estimate.T_world_cam[k].Inverse() * lib.estimate.T_world_cam[0];
-    std::printf("  %s vs OpenCV's reference: %.4f deg, centre %.3f mm; CLI vs library: %.2e deg, %.2e mm\n", ref.camera,
-                deg, mm, RotationAngle(T_c_0.rotation, lib_T_c_0.rotation) * kRadToDeg,
-                (T_c_0.translation - lib_T_c_0.translation).norm() * 1e3);
+    p.lib_deg = RotationAngle(T_c_0.rotation, lib_T_c_0.rotation) * kRadToDeg;
+    p.lib_mm = (T_c_0.translation - lib_T_c_0.translation).norm() * 1e3;
+    std::printf("  %s (%s) vs OpenCV's reference: %.4f deg, centre %.3f mm; CLI vs library: %.2e deg, %.2e mm\n",
+                ref.camera, model.c_str(), p.deg, p.mm, p.lib_deg, p.lib_mm);
     // The same computation on the same numbers: only the file's 17-digit round trip separates them.
-    EXPECT_LE(RotationAngle(T_c_0.rotation, lib_T_c_0.rotation) * kRadToDeg, 1e-9) << ref.camera;
-    EXPECT_LE((T_c_0.translation - lib_T_c_0.translation).norm() * 1e3, 1e-9) << ref.camera;
-    // OpenCV's own test bar for its reference (1° / 1 cm) holds with five coefficients too.
-    EXPECT_LE(deg, 1.0) << ref.camera;
-    EXPECT_LE(mm, 10.0) << ref.camera;
+    EXPECT_LE(p.lib_deg, 1e-9) << ref.camera;
+    EXPECT_LE(p.lib_mm, 1e-9) << ref.camera;
     ASSERT_TRUE(cam.rms_px.has_value());
     EXPECT_NEAR(*cam.rms_px, lib.summary.camera_rms_px[static_cast<std::size_t>(k)], 1e-9) << ref.camera;
   }
-  std::printf("  library RMS %.4f px over the same session\n", lib.summary.rms_px);
+  *rms_px = YAML::LoadFile((paths.OutDir() / "calibration_summary.yaml").string())["rms_px"].as<double>();
+  EXPECT_NEAR(*rms_px, lib.summary.rms_px, 1e-9);
+  std::printf("  %s: RMS %.4f px (library %.4f px) over the same session\n", model.c_str(), *rms_px,
+              lib.summary.rms_px);
+}
+
+// The model OpenCV's reference was computed with (CALIB_RATIONAL_MODEL), set in the studio by import's --model:
+// docs/calibration.md's bars for this set, RMS ≤ 0.2 px and poses within 0.05° / 1 mm of the reference (the
+// library-level figures with this model and procedure: RMS 0.183 px, cam_1 0.024° / 0.10 mm, cam_3 0.0005° /
+// 0.013 mm).
+TEST(RealMultiviewImport, RationalModelReachesOpenCvsReference) {
+  LIGHTCAP_REQUIRE_DATA(data, "opencv_multiview_acircles/3cams-one-line");
+  MultiviewPose poses[2];
+  double rms_px = 0;
+  ASSERT_NO_FATAL_FAILURE(RunMultiview(data, "pinhole_rational", poses, &rms_px));
+  EXPECT_LE(rms_px, 0.2);
+  for (int r = 0; r < 2; ++r) {
+    EXPECT_LE(poses[r].deg, 0.05) << kReferences[r].camera;
+    EXPECT_LE(poses[r].mm, 1.0) << kReferences[r].camera;
+  }
+}
+
+// Five coefficients on these wide-angle lenses (k1 ≈ −0.37): the processes still give exactly what the library
+// gives, and OpenCV's own test bar for its reference (1° / 1 cm) holds; the 0.05° / 1 mm bar needs the rational
+// model (measured: cam_1 0.063° / 3.1 mm, cam_3 0.198° / 7.5 mm).
+TEST(RealMultiviewImport, BrownConradyProcessesGiveTheLibraryFigures) {
+  LIGHTCAP_REQUIRE_DATA(data, "opencv_multiview_acircles/3cams-one-line");
+  MultiviewPose poses[2];
+  double rms_px = 0;
+  ASSERT_NO_FATAL_FAILURE(RunMultiview(data, "pinhole_brown_conrady", poses, &rms_px));
+  for (int r = 0; r < 2; ++r) {
+    EXPECT_LE(poses[r].deg, 1.0) << kReferences[r].camera;
+    EXPECT_LE(poses[r].mm, 10.0) << kReferences[r].camera;
+  }
 }
 
 }  // namespace
