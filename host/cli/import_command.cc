@@ -71,6 +71,7 @@ int Run(const ImportArgs& args) {
     throw InputError("import: give --studio STUDIO.yaml or --pattern KIND:ROWSxCOLS:SPACING (one of them)");
   int width = 0, height = 0;
   if (!args.size.empty()) ParseSize(args.size, &width, &height);
+  const CameraModel model = ParseModel(args.model);  // before detection: a typo fails at once
   const std::optional<Studio> given =
       args.studio.empty() ? std::nullopt : std::optional<Studio>(LoadStudio(args.studio));
   const CalibrationPattern pattern = given ? given->pattern : ParsePattern(args.pattern);
@@ -85,7 +86,7 @@ int Run(const ImportArgs& args) {
     studio = *given;
     import::MatchStudio(studio, args.studio, &cameras);
   } else {
-    studio = import::BuildStudio(cameras, pattern, ParseModel(args.model));
+    studio = import::BuildStudio(cameras, pattern, model);
   }
   const import::ImportSummary s = import::WriteImportedSession(args.out, studio, cameras, args.force);
   std::printf("wrote %s: %zu cameras, %d views, %d detections (log/features.lclog, %llu records)\n", args.out.c_str(),

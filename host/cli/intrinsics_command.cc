@@ -4,7 +4,6 @@
 
 #include <charconv>
 #include <cstdio>
-#include <ctime>
 #include <memory>
 #include <string>
 #include <vector>

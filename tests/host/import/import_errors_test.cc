@@ -58,6 +58,16 @@ TEST(ImportErrors, UnreadableImageNamesTheFile) {
   EXPECT_FALSE(std::filesystem::exists(dir / "s"));
 }
 
+TEST(ImportErrors, UnknownModelNamesTheKnownOnes) {
+  const std::filesystem::path dir = testing::ScratchDir();
+  const std::filesystem::path a = BlankFolder(dir, "a", 1);
+  const testing::CommandResult r = Import("--out " + (dir / "s").string() +
+                                          " --pattern chessboard:6x9:0.025 --model rational --camera a " + a.string());
+  ExpectOneLine(r, "--model: expected pinhole, fisheye or one of pinhole_brown_conrady, kannala_brandt, "
+                   "pinhole_rational, got 'rational'");
+  EXPECT_FALSE(std::filesystem::exists(dir / "s"));
+}
+
 TEST(ImportErrors, ImagesOfOneCameraWithDifferentSizes) {
   const std::filesystem::path dir = testing::ScratchDir();
   const std::filesystem::path a = BlankFolder(dir, "a", 1);
