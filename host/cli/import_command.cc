@@ -50,13 +50,15 @@ void ParseSize(const std::string& text, int* width, int* height) {
 CameraModel ParseModel(const std::string& name) {
   if (name == "pinhole") return PinholeBrownConrady{};
   if (name == "fisheye") return KannalaBrandt{};
-  throw InputError("--model: expected pinhole or fisheye, got '" + name + "'");
+  if (const std::optional<CameraModel> model = CameraModelFromName(name)) return *model;
+  throw InputError("--model: expected pinhole, fisheye or one of " + KnownCameraModelNames() + ", got '" + name + "'");
 }
 
-import::CameraSources Sources(const std::vector<std::pair<std::string, std::string>>& given){import::CameraSources out;
-for (const auto& [id, path] : given) out.emplace_back(id, path);
-return out;
-}  // namespace
+import::CameraSources Sources(const std::vector<std::pair<std::string, std::string>>& given) {
+  import::CameraSources out;
+  for (const auto& [id, path] : given) out.emplace_back(id, path);
+  return out;
+}
 
 // True when the --camera paths are video files, false when they are folders; InputError when they are mixed.
 bool GivesVideos(const ImportArgs& args) {
@@ -113,6 +115,7 @@ int Run(const ImportArgs& args) {
     throw InputError("import: give --studio STUDIO.yaml or --pattern KIND:ROWSxCOLS:SPACING (one of them)");
   int width = 0, height = 0;
   if (!args.size.empty()) ParseSize(args.size, &width, &height);
+  const CameraModel model = ParseModel(args.model);  // before detection: a typo fails at once
   const std::optional<Studio> given =
       args.studio.empty() ? std::nullopt : std::optional<Studio>(LoadStudio(args.studio));
   const CalibrationPattern pattern = given ? given->pattern : ParsePattern(args.pattern);
@@ -130,7 +133,7 @@ int Run(const ImportArgs& args) {
     studio = *given;
     import::MatchStudio(studio, args.studio, &cameras);
   } else {
-    studio = import::BuildStudio(cameras, pattern, ParseModel(args.model));
+    studio = import::BuildStudio(cameras, pattern, model);
   }
   const import::ImportSummary s = import::WriteImportedSession(args.out, studio, cameras, args.force, read.view_times_ns);
   std::printf("wrote %s: %zu cameras, %d views, %d detections (log/features.lclog, %llu records)\n", args.out.c_str(),
@@ -138,7 +141,8 @@ int Run(const ImportArgs& args) {
   return 0;
 }
 
-}  // namespace lightcap::cli
+}  // namespace
+
 
 void RegisterImportCommand(CLI::App& app, CommandAction* action) {
   CLI::App* cmd = app.add_subcommand("import", "make a session folder from image folders or OpenCV detection files");
@@ -148,7 +152,7 @@ void RegisterImportCommand(CLI::App& app, CommandAction* action) {
   cmd->add_option("--studio", args->studio, "studio description: cameras, sizes, pattern (docs/formats.md)");
   cmd->add_option("--pattern", args->pattern,
                   "without --studio: acircles:ROWSxCOLS:SPACING_M or chessboard:ROWSxCOLS:SQUARE_M (inner corners)");
-  cmd->add_option("--model", args->model, "without --studio: pinhole (default) or fisheye");
+  cmd->add_option("--model", args->model, "without --studio: pinhole (default), pinhole_rational or fisheye");
   cmd->add_option("--size", args->size, "image size WIDTHxHEIGHT of cameras given by detection files");
   cmd->add_option("--camera", args->folders,
                   "ID PATH: a camera's image folder (the folders are one synchronised set) or video file");
