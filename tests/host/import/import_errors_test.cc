@@ -130,8 +130,8 @@ TEST_P(ImportErrorsFrameless, DetectionFileWithoutFramesIsNamed) {
 INSTANTIATE_TEST_SUITE_P(ImportErrors, ImportErrorsFrameless,
                          ::testing::Values(FramelessFile{"cam_0.json", "{\n    \"camera\": \"cam_0\",\n    \"size\": 3\n}\n"},
                                            FramelessFile{"cam_0.yaml", "%YAML:1.0\n---\ncamera: cam_0\n"}),
-                         [](const ::testing::TestParamInfo<FramelessFile>& info) {
-                           return std::string(info.param.name).substr(6);  // "json" / "yaml"
+                         [](const ::testing::TestParamInfo<FramelessFile>& param_info) {
+                           return std::string(param_info.param.name).substr(6);  // "json" / "yaml"
                          });
 
 TEST(ImportErrors, FrameWithTheWrongPointCount) {
