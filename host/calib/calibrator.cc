@@ -76,6 +76,30 @@ bool AllFinite(const CalibrationEstimate& e) {
   return true;
 }
 
+// Per-camera procedure (joint_intrinsics false): the final adjustment held each camera's intrinsics at its own
+// single-camera calibration, so its covariance has zero intrinsics blocks. The intrinsics' covariance is the one of
+// that single-camera adjustment (cross terms between cameras are zero: each camera's were estimated from its own
+// views; the poses' σ stay conditional on the intrinsics, docs/calibration.md). A camera whose single-camera
+// covariance failed gets no σ and a note: a σ is never written as 0.
+void UsePerCameraIntrinsicsCovariance(const CalibrationData& data, const std::vector<IntrinsicsInitResult>& init,
+                                      BundleAdjustmentSummary* s, std::vector<std::string>* notes) {
+  int row = 0;
+  for (int c = 0; c < data.NumCameras(); ++c) {
+    const BundleAdjustmentSummary& single = init[c].summary;
+    const int n = static_cast<int>(init[c].params.size());
+    row += 6;
+    if (single.covariance_ok && !single.intrinsics_covariance.empty() && single.intrinsics_covariance[0].rows() == n) {
+      s->intrinsics_covariance[c] = single.intrinsics_covariance[0];
+      if (s->joint_covariance.rows() >= row + n) s->joint_covariance.block(row, row, n, n) = single.intrinsics_covariance[0];
+    } else {
+      s->intrinsics_covariance[c] = Eigen::MatrixXd();
+      notes->push_back(CameraName(data, c) + ": intrinsics σ unavailable: its single-camera covariance failed (" +
+                       single.covariance_message + ")");
+    }
+    row += n;
+  }
+}
+
 }  // namespace
 
 bool CalibrationOptions::Check(std::string* why) const {
@@ -111,7 +135,9 @@ CalibrationResult Calibrate(const CalibrationData& data, const CalibrationOption
   result.init.resize(nc);
   std::vector<IntrinsicsInitResult> init(nc);
   for (int c = 0; c < nc; ++c) {
-    init[c] = InitializeIntrinsics(data, c, options.intrinsics_init);
+    IntrinsicsInitOptions init_options = options.intrinsics_init;
+    init_options.final_covariance = !options.joint_intrinsics && options.bundle_adjustment.compute_covariance;
+    init[c] = InitializeIntrinsics(data, c, init_options);
     if (!init[c].ok) throw InputError(init[c].message);
     result.init[c] = {init[c].focal_source, init[c].initial_focal_px, init[c].rms_px,
                       static_cast<int>(init[c].views.size())};
@@ -164,6 +190,9 @@ CalibrationResult Calibrate(const CalibrationData& data, const CalibrationOption
   result.summary = BundleAdjust(data, final_options, &est);
   if (!result.summary.success) throw InputError("calibration: " + result.summary.message);
   if (!AllFinite(est)) throw InputError("calibration: the bundle adjustment produced a non-finite value");
+  if (!options.joint_intrinsics && result.summary.covariance_ok) {
+    UsePerCameraIntrinsicsCovariance(data, init, &result.summary, &result.notes);
+  }
   if (!result.summary.rejected.empty()) {
     result.notes.push_back(std::to_string(result.summary.rejected.size()) + " point(s) rejected as outliers (> " +
                            Fixed(options.bundle_adjustment.outlier_threshold_sigma, 1) + " σ)");

@@ -417,6 +417,7 @@ IntrinsicsInitResult InitializeIntrinsics(const CalibrationData& data, int camer
     stage.compute_covariance = false;
   }
   stage.freedom.clear();
+  stage.compute_covariance = options.final_covariance;
   out.summary = BundleAdjust(single, stage, &est);
   if (!out.summary.success) {
     out.message = name + ": bundle adjustment failed: " + out.summary.message;

@@ -35,6 +35,9 @@ struct IntrinsicsInitOptions {
   int min_views = 3;            // distortion and principal point need several views (OpenCV's samples ask ≥ 3 too)
   int sweep_candidates = 40;    // log-spaced field angles
   BundleAdjustmentOptions bundle_adjustment;  // for the single-camera stages (freedom is set per stage)
+  // The last single-camera stage computes its covariance (summary.intrinsics_covariance[0]): the intrinsics' σ
+  // when they are not adjusted again (CalibratorOptions::joint_intrinsics false).
+  bool final_covariance = false;
   bool Check(std::string* why) const;
 };
 

@@ -79,6 +79,9 @@ struct OpenCvStereo {
   cv::Matx33d K[2];         // calibrateCamera per camera
   cv::Matx33d K_stereo[2];  // after stereoCalibrate (= K unless the intrinsics were free there)
   cv::Mat D[2];
+  cv::Mat sigma[2];  // calibrateCamera's stdDeviationsIntrinsics (fx fy cx cy k1 k2 p1 p2 k3 …)
+  int points[2] = {0, 0};  // the points calibrateCamera used
+  int views[2] = {0, 0};
   double rms[2] = {0, 0};
   cv::Matx33d R;  // x_right = R·x_left + T (stereoCalibrate's convention)
   cv::Vec3d T;
@@ -133,7 +136,11 @@ OpenCvStereo RunOpenCv(const LoggedViews& views, const std::vector<cv::Point3f>&
     }
     cv::Mat K;
     std::vector<cv::Mat> r, t;
-    out.rms[c] = cv::calibrateCamera(object, image, size, K, out.D[c], r, t, 0, term);
+    out.views[c] = static_cast<int>(object.size());
+    for (const auto& o : object) out.points[c] += static_cast<int>(o.size());
+    cv::Mat sigma_extrinsics, per_view;
+    out.rms[c] = cv::calibrateCamera(object, image, size, K, out.D[c], r, t, out.sigma[c], sigma_extrinsics,
+                                             per_view, 0, term);
     out.K[c] = cv::Matx33d(K);
   }
   std::vector<std::vector<cv::Point3f>> object;
@@ -213,6 +220,25 @@ class RealStereoImport : public ::testing::Test {
                   ids[k], p[0], p[1], p[2], p[3], joint ? "stereoCalibrate" : "calibrateCamera", K(0, 0), K(1, 1),
                   K(0, 2), K(1, 2), cv.rms[k]);
       if (!check) continue;
+      if (!joint) {
+        // The per-camera procedure's intrinsics σ are its single-camera adjustment's, as calibrateCamera's: the same
+        // Gauss–Newton covariance of the same least-squares problem (same points, solutions 0.001 px apart),
+        // scaled by the residual variance SSR / (residuals − parameters). OpenCV 4.6 divides by (points −
+        // parameters) instead — half the residuals (opencv/opencv#19803, fixed by #22992 after 4.6) — so its σ
+        // are √((2N − p)/(N − p)) too large; with that factor the two must agree to 1 % (the solutions agree to
+        // 0.001 px; only the last iterations' convergence differs).
+        const std::vector<double>& sigma = CameraOf(c, ids[k]).intrinsics_sigma;
+        ASSERT_EQ(sigma.size(), p.size()) << ids[k];
+        const double params = 9 + 6.0 * cv.views[k], n = cv.points[k];
+        const double opencv_bug = std::sqrt((2 * n - params) / (n - params));
+        for (int i = 0; i < 4; ++i) {
+          const double theirs = cv.sigma[k].at<double>(i) / opencv_bug;
+          std::printf("      sigma[%d] ours %.4f, OpenCV 4.6 %.4f / %.4f = %.4f\n", i, sigma[i],
+                      cv.sigma[k].at<double>(i), opencv_bug, theirs);
+          EXPECT_GT(sigma[i], 0.0) << ids[k] << " " << i;
+          EXPECT_NEAR(sigma[i] / theirs, 1.0, 0.01) << ids[k] << " " << i;
+        }
+      }
       EXPECT_NEAR(p[0], K(0, 0), 0.3) << ids[k];
       EXPECT_NEAR(p[1], K(1, 1), 0.3) << ids[k];
       EXPECT_NEAR(p[2], K(0, 2), 0.3) << ids[k];
