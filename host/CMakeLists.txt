@@ -13,10 +13,15 @@ if(NOT LIGHTCAP_BUILD_HOST)
   return()
 endif()
 lightcap_find(CLI11 DEBIAN libcli11-dev)
-set(calib_sources calib/calibration_data.cc calib/pose_manifold.cc calib/bundle_adjustment.cc calib/intrinsics_init.cc
-                  calib/image_observations.cc calib/extrinsics_init.cc calib/calibrator.cc calib/pose_conversion.cc
+set(calib_sources calib/calibration_data.cc calib/bundle_adjustment.cc calib/intrinsics_init.cc
+                  calib/image_observations.cc calib/extrinsics_init.cc calib/calibrator.cc
                   calib/calibration_model.cc calib/synthetic_scene.cc calib/session_input.cc
                   calib/calibration_report.cc)
+# lightcap::host_solve: the estimation machinery under calib, register and lights (pose manifold and blocks, the
+# reprojection cost, solver and covariance presets, Ceres' log level); it includes nothing else of host/.
+lightcap_add_library(host_solve
+  SOURCES solve/pose_manifold.cc solve/pose_conversion.cc solve/solver_options.cc
+  PUBLIC_DEPS lightcap::common Ceres::ceres)
 set(register_sources register/rig_registration.cc register/rig_geometry.cc register/rig_costs.cc
                      register/marker_log.cc register/probe_registration.cc register/hand_eye.cc
                      register/still_window.cc register/sphere_centroid.cc)
@@ -38,7 +43,7 @@ set(serve_sources serve/ingest.cc serve/status.cc serve/server.cc)
 lightcap_add_library(host
   SOURCES ${calib_sources} ${register_sources} ${report_sources} ${lights_sources} ${export_sources} ${probe_sources}
           ${serve_sources} ${render_check_sources}
-  PUBLIC_DEPS lightcap::common lightcap::host_files Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
+  PUBLIC_DEPS lightcap::common lightcap::host_files lightcap::host_solve Ceres::ceres opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
   PRIVATE_DEPS yaml-cpp cppzmq lightcap::net)
 lightcap_add_executable(lightcap
   SOURCES cli/main.cc cli/version_command.cc cli/check_command.cc cli/log_command.cc cli/simulate_command.cc

@@ -11,9 +11,10 @@
 #include <variant>
 
 #include "common/base/log.h"
-#include "host/calib/glog_quiet.h"
-#include "host/calib/pose_manifold.h"
-#include "host/calib/reprojection_cost.h"
+#include "host/solve/glog_quiet.h"
+#include "host/solve/pose_manifold.h"
+#include "host/solve/reprojection_cost.h"
+#include "host/solve/solver_options.h"
 
 namespace lightcap::calib {
 namespace {
@@ -33,12 +34,13 @@ bool AllFinite(const double* v, std::size_t n) {
 }
 
 // Projection with plain doubles through the same functor the solver uses (so "fails" means the same thing).
-bool Residual(const CalibrationModel& model, const double* K, const PoseBlock& cam, const PoseBlock& pattern,
-              const Eigen::Vector2d& observed, const Eigen::Vector3d& p, Eigen::Vector2d* residual_px) {
+bool Residual(const CalibrationModel& model, const double* K, const solve::PoseBlock& cam,
+              const solve::PoseBlock& pattern, const Eigen::Vector2d& observed, const Eigen::Vector3d& p,
+              Eigen::Vector2d* residual_px) {
   return std::visit(
       [&](const auto& m) {
         using Model = std::decay_t<decltype(m)>;
-        const ReprojectionCost<Model> cost(observed, 1.0, p);
+        const solve::ReprojectionCost<Model> cost(observed, 1.0, p);
         double r[2];
         if (!cost(K, cam.data(), pattern.data(), r)) return false;
         *residual_px = Eigen::Vector2d(r[0], r[1]);
@@ -52,7 +54,7 @@ ceres::CostFunction* MakeCost(const CalibrationModel& model, const Eigen::Vector
   return std::visit(
       [&](const auto& m) -> ceres::CostFunction* {
         using Model = std::decay_t<decltype(m)>;
-        return ReprojectionCost<Model>::Create(observed, sigma, p);
+        return solve::ReprojectionCost<Model>::Create(observed, sigma, p);
       },
       model);
 }
@@ -60,8 +62,8 @@ ceres::CostFunction* MakeCost(const CalibrationModel& model, const Eigen::Vector
 // The working copy of the estimate, in Ceres' parameter blocks.
 struct Blocks {
   std::vector<std::vector<double>> K;
-  std::vector<PoseBlock> cam;
-  std::vector<PoseBlock> view;
+  std::vector<solve::PoseBlock> cam;
+  std::vector<solve::PoseBlock> view;
   std::vector<bool> view_has_pose;
 };
 
@@ -73,17 +75,17 @@ class Adjuster {
   Adjuster(const CalibrationData& data, const BundleAdjustmentOptions& options, CalibrationEstimate* estimate)
       : data_(data), options_(options), estimate_(estimate) {
     b_.K = estimate->intrinsics;
-    for (const Rigid3d& T : estimate->T_world_cam) b_.cam.push_back(ToPoseBlock(T));
+    for (const Rigid3d& T : estimate->T_world_cam) b_.cam.push_back(solve::ToPoseBlock(T));
     b_.view.resize(data.NumViews());
     b_.view_has_pose.assign(data.NumViews(), false);
     for (int v = 0; v < data.NumViews(); ++v) {
       if (v < static_cast<int>(estimate->T_world_pattern.size()) && estimate->T_world_pattern[v]) {
-        b_.view[v] = ToPoseBlock(*estimate->T_world_pattern[v]);
+        b_.view[v] = solve::ToPoseBlock(*estimate->T_world_pattern[v]);
         b_.view_has_pose[v] = true;
       }
     }
     if (data.world_reference) {
-      b_.view[data.world_reference->view] = ToPoseBlock(data.world_reference->T_world_pattern);
+      b_.view[data.world_reference->view] = solve::ToPoseBlock(data.world_reference->T_world_pattern);
       b_.view_has_pose[data.world_reference->view] = true;
     }
     state_.resize(data.observations.size());
@@ -256,7 +258,7 @@ class Adjuster {
     {
       // Ceres' glog warnings (a rejected step, a failed factorisation it recovers from) are not for the user; the
       // outcome is in the summary.
-      const GlogQuiet quiet;
+      const solve::GlogQuiet quiet;
       ceres::Solve(solver, problem, &summary);
     }
     s->iterations += static_cast<int>(summary.iterations.size());
@@ -322,14 +324,15 @@ class Adjuster {
     s->pose_covariance.assign(data_.NumCameras(), Eigen::Matrix<double, 6, 6>::Zero());
     // Ceres reports a rank-deficient problem through glog as an error; here it is an expected outcome, reported
     // in the summary, so glog is kept quiet for the call.
-    const GlogQuiet quiet;
+    const solve::GlogQuiet quiet;
     auto covariance = std::make_unique<ceres::Covariance>(options);
     bool ok = covariance->Compute(blocks, problem);
     if (!ok && problem->NumParameters() <= kMaxDenseCovarianceParameters) {
-      options.algorithm_type = ceres::DENSE_SVD;
       // Nearly rank deficient (the rational model's numerator and denominator nearly cancel; a weakly seen camera):
       // the pseudo-inverse drops the directions below min_reciprocal_condition_number and keeps the rest.
-      options.null_space_rank = -1;
+      const int num_threads = options.num_threads;
+      options = solve::DenseCovarianceOptions(solve::CovarianceRank::kPseudoInverse);
+      options.num_threads = num_threads;
       covariance = std::make_unique<ceres::Covariance>(options);
       ok = covariance->Compute(blocks, problem);
       s->covariance_message =
@@ -463,10 +466,10 @@ class Adjuster {
     }
     // Write back (only finite values ever reach the blocks, see Solve).
     estimate_->intrinsics = b_.K;
-    for (int c = 0; c < nc; ++c) estimate_->T_world_cam[c] = FromPoseBlock(b_.cam[c]);
+    for (int c = 0; c < nc; ++c) estimate_->T_world_cam[c] = solve::FromPoseBlock(b_.cam[c]);
     estimate_->T_world_pattern.resize(nv);
     for (int v = 0; v < nv; ++v) {
-      if (b_.view_has_pose[v]) estimate_->T_world_pattern[v] = FromPoseBlock(b_.view[v]);
+      if (b_.view_has_pose[v]) estimate_->T_world_pattern[v] = solve::FromPoseBlock(b_.view[v]);
     }
     return s;
   }
@@ -476,7 +479,7 @@ class Adjuster {
   CalibrationEstimate* estimate_;
   Blocks b_;
   std::vector<std::vector<PointState>> state_;
-  PoseManifold pose_manifold_;
+  solve::PoseManifold pose_manifold_;
   std::unique_ptr<ceres::Problem> problem_;
   std::unique_ptr<ceres::LossFunction> loss_;
   std::vector<std::unique_ptr<ceres::SubsetManifold>> subsets_;

@@ -10,7 +10,7 @@
 
 #include "common/base/error.h"
 #include "common/base/log.h"
-#include "host/calib/pose_conversion.h"
+#include "host/solve/pose_conversion.h"
 
 namespace lightcap::calib {
 namespace {
@@ -36,7 +36,8 @@ std::string Fixed(double v, int digits) {
 // boards of other views and cameras come out below the floor, which no board can be and a camera rarely is. One
 // note says so; the calibration itself is not changed. The margin is far above the calibration's errors (mm).
 constexpr double kBelowFloorM = 0.05;
-void CheckFloorIsTheFloor(const CalibrationData& data, const CalibrationEstimate& est, std::vector<std::string>* notes) {
+void CheckFloorIsTheFloor(const CalibrationData& data, const CalibrationEstimate& est,
+                          std::vector<std::string>* notes) {
   if (!data.world_reference) return;
   int views = 0, views_below = 0;
   double lowest = 0.0;
@@ -50,7 +51,8 @@ void CheckFloorIsTheFloor(const CalibrationData& data, const CalibrationEstimate
   }
   std::string cameras;
   for (int c = 0; c < data.NumCameras(); ++c) {
-    if (est.T_world_cam[c].translation.z() < -kBelowFloorM) cameras += (cameras.empty() ? "" : ", ") + data.cameras[c].id;
+    if (est.T_world_cam[c].translation.z() < -kBelowFloorM)
+      cameras += (cameras.empty() ? "" : ", ") + data.cameras[c].id;
   }
   if (views_below == 0 && cameras.empty()) return;
   notes->push_back("the world looks misplaced: " + std::to_string(views_below) + " of " + std::to_string(views) +
@@ -188,8 +190,8 @@ CalibrationResult Calibrate(const CalibrationData& data, const CalibrationOption
     const bool by_rejection = s.rejected.size() > kMaxRejectedFraction * points;
     int worst = 0;
     for (int c = 1; c < nc; ++c) {
-      const bool worse = by_rejection ? rejected_fraction(c) > rejected_fraction(worst)
-                                      : s.camera_rms_px[c] > s.camera_rms_px[worst];
+      const bool worse =
+          by_rejection ? rejected_fraction(c) > rejected_fraction(worst) : s.camera_rms_px[c] > s.camera_rms_px[worst];
       if (worse) worst = c;
     }
     result.usable = false;
@@ -227,7 +229,7 @@ MultiCameraCalibration ToMultiCameraCalibration(const CalibrationData& data, con
                        "terms); calibrate it as pinhole_brown_conrady");
     }
     cam.intrinsics = *intrinsics;
-    AssignPose(result.estimate.T_world_cam[c], &cam.T_world_cam);
+    solve::AssignPose(result.estimate.T_world_cam[c], &cam.T_world_cam);
     if (s.covariance_ok && c < static_cast<int>(s.intrinsics_covariance.size()) &&
         s.intrinsics_covariance[c].rows() >= static_cast<int>(cam.intrinsics.params.size())) {
       for (int i = 0; i < static_cast<int>(cam.intrinsics.params.size()); ++i) {

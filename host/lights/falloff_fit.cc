@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <numbers>
 
+#include "host/solve/solver_options.h"
+
 namespace lightcap::lights {
 namespace {
 
@@ -232,13 +234,7 @@ FalloffResult FitFalloff(const Eigen::Vector3d& position_m, const Eigen::Matrix3
     problem.SetParameterBlockConstant(light);
   }
   problem.SetManifold(dir, new ceres::SphereManifold<3>());
-  ceres::Solver::Options solver;
-  solver.linear_solver_type = ceres::DENSE_QR;
-  solver.max_num_iterations = 100;
-  solver.function_tolerance = 1e-14;
-  solver.gradient_tolerance = 1e-14;
-  solver.parameter_tolerance = 1e-14;
-  solver.logging_type = ceres::SILENT;
+  const ceres::Solver::Options solver = solve::DenseSolverOptions(ceres::DENSE_QR, 100, {1e-14, 1e-14, 1e-14});
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
   const Eigen::Vector3d direction(dir[0], dir[1], dir[2]);
@@ -246,11 +242,7 @@ FalloffResult FitFalloff(const Eigen::Vector3d& position_m, const Eigen::Matrix3
     f.problems.push_back("fall-off: the solver failed (" + summary.message + ")");
     return f;
   }
-  ceres::Covariance::Options cov_options;
-  cov_options.algorithm_type = ceres::DENSE_SVD;
-  cov_options.null_space_rank = 0;
-  cov_options.min_reciprocal_condition_number = 1e-14;
-  ceres::Covariance cov(cov_options);
+  ceres::Covariance cov(solve::DenseCovarianceOptions(solve::CovarianceRank::kFull));
   const std::vector<std::pair<const double*, const double*>> blocks = {{dir, dir}, {k, k}};
   Eigen::Matrix<double, 2, 2, Eigen::RowMajor> c_dir, c_k;
   if (!cov.Compute(blocks, &problem) || !cov.GetCovarianceBlockInTangentSpace(dir, dir, c_dir.data()) ||

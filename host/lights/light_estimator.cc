@@ -7,7 +7,7 @@
 #include <numbers>
 
 #include "common/base/error.h"
-#include "host/calib/glog_quiet.h"
+#include "host/solve/glog_quiet.h"
 
 namespace lightcap::lights {
 namespace {
@@ -80,7 +80,7 @@ LightEstimates EstimateLights(const CameraIntrinsics& probe_camera, const std::v
                               const EstimateOptions& options) {
   std::string why;
   if (!options.Check(&why)) throw InputError("estimate options: " + why);
-  const calib::GlogQuiet quiet;
+  const solve::GlogQuiet quiet;
   LightEstimates e;
   e.radiometric_alpha = radiometric_alpha;
   if (!radiometric_alpha)

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "host/solve/solver_options.h"
+
 namespace lightcap::lights {
 namespace {
 
@@ -58,22 +60,13 @@ bool Refine(const std::vector<BlobRay>& rays, const std::vector<ProbeView>& view
     if (!WhiteningMatrix(RayCovarianceAt(rays[i], views[rays[i].view], *x), &w)) return false;
     problem.AddResidualBlock(WhitenedAngularCost::Create(rays[i], w), nullptr, p);
   }
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = 50;
-  options.function_tolerance = 1e-12;
-  options.parameter_tolerance = 1e-12;
-  options.logging_type = ceres::SILENT;
+  const ceres::Solver::Options options = solve::DenseSolverOptions(ceres::DENSE_QR, 50, {1e-12, 1e-10, 1e-12});
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
   if (!summary.IsSolutionUsable()) return false;
   *x = Eigen::Vector3d(p[0], p[1], p[2]);
   if (!with_covariance) return x->allFinite();
-  ceres::Covariance::Options cov_options;
-  cov_options.algorithm_type = ceres::DENSE_SVD;
-  cov_options.null_space_rank = 0;
-  cov_options.min_reciprocal_condition_number = 1e-14;
-  ceres::Covariance cov(cov_options);
+  ceres::Covariance cov(solve::DenseCovarianceOptions(solve::CovarianceRank::kFull));
   const std::vector<std::pair<const double*, const double*>> blocks = {{p, p}};
   if (!cov.Compute(blocks, &problem)) return false;
   Eigen::Matrix<double, 3, 3, Eigen::RowMajor> c;

@@ -25,17 +25,18 @@
 #include "common/session/probe_files.h"
 #include "common/session/session_log.h"
 #include "common/session/yaml_fields.h"
-#include "host/calib/pose_manifold.h"
-#include "host/calib/reprojection_cost.h"
+#include "host/solve/pose_manifold.h"
+#include "host/solve/reprojection_cost.h"
+#include "host/solve/solver_options.h"
 
 namespace lightcap::host {
 namespace {
 
-using Block7 = calib::PoseBlock;
+using Block7 = solve::PoseBlock;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
 // Whitened reprojection of pattern point p_pattern in the probe camera on the rig (docs/registration.md):
-// calib::ReprojectionCost through T_world_cam = T_world_rig · T_rig_cam, r = (Project(K, p_cam) − observed) / σ.
+// solve::ReprojectionCost through T_world_cam = T_world_rig · T_rig_cam, r = (Project(K, p_cam) − observed) / σ.
 // Blocks: intrinsics (CameraModel::kNumParams), T_world_rig, T_rig_cam, T_world_pattern (7 each, pose_manifold.h).
 // A point outside the model's domain returns false (never a silent zero).
 template <typename CameraModel>
@@ -65,15 +66,15 @@ class ProbePatternCost {
   }
 
  private:
-  calib::ReprojectionCost<CameraModel> reprojection_;
+  solve::ReprojectionCost<CameraModel> reprojection_;
 };
 
-// A point in a fixed witness camera: calib::ReprojectionCost with the camera's blocks held constant.
+// A point in a fixed witness camera: solve::ReprojectionCost with the camera's blocks held constant.
 ceres::CostFunction* WitnessCost(const CameraModel& model, const Eigen::Vector2d& uv, double sigma_px,
                                  const Eigen::Vector3d& p_local) {
   return std::visit(
       [&](const auto& m) -> ceres::CostFunction* {
-        return calib::ReprojectionCost<std::decay_t<decltype(m)>>::Create(uv, sigma_px, p_local);
+        return solve::ReprojectionCost<std::decay_t<decltype(m)>>::Create(uv, sigma_px, p_local);
       },
       model);
 }
@@ -293,8 +294,8 @@ HandEyeInput ReadHandEyeInput(const session::SessionPaths& paths, const Studio& 
   } else {
     bool any_image = false;
     for (const session::ProbeCapture& c : stations.captures) {
-      any_image = any_image ||
-                  std::filesystem::exists(paths.root() / session::SessionPaths::RelativeHandEyeImage(c.probe_index), ec);
+      any_image = any_image || std::filesystem::exists(
+                                   paths.root() / session::SessionPaths::RelativeHandEyeImage(c.probe_index), ec);
     }
     if (!any_image) {
       throw InputError(paths.HandEyePointsYaml().string() +
@@ -413,17 +414,17 @@ HandEyeResult SolveHandEye(const HandEyeInput& in, const HandEyeOptions& options
   if (result.usable_stations == 0) throw InputError("no usable hand-eye station: " + problems);
 
   // The joint problem.
-  Block7 rig_cam = calib::ToPoseBlock(MeanPose(rig_cam_guesses));
-  Block7 pattern = calib::ToPoseBlock(T_world_pattern0);
+  Block7 rig_cam = solve::ToPoseBlock(MeanPose(rig_cam_guesses));
+  Block7 pattern = solve::ToPoseBlock(T_world_pattern0);
   std::vector<Block7> rigs(in.stations.size());
   std::vector<Block7> cam_poses(in.witnesses.size());
   std::vector<std::vector<double>> cam_params(in.witnesses.size());
   for (std::size_t c = 0; c < in.witnesses.size(); ++c) {
-    cam_poses[c] = calib::ToPoseBlock(in.witnesses[c].T_world_cam);
+    cam_poses[c] = solve::ToPoseBlock(in.witnesses[c].T_world_cam);
     cam_params[c] = in.witnesses[c].intrinsics.params;
   }
   std::vector<double> probe_params = in.probe_intrinsics.params;
-  calib::PoseManifold pose_manifold;  // outlives the problem, which does not own it
+  solve::PoseManifold pose_manifold;  // outlives the problem, which does not own it
   ceres::Problem::Options problem_options;
   problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
@@ -437,7 +438,7 @@ HandEyeResult SolveHandEye(const HandEyeInput& in, const HandEyeOptions& options
   for (std::size_t s = 0; s < in.stations.size(); ++s) {
     if (!result.stations[s].used) continue;
     const HandEyeStationInput& st = in.stations[s];
-    rigs[s] = calib::ToPoseBlock(rig_estimates[s].T_world_rig);
+    rigs[s] = solve::ToPoseBlock(rig_estimates[s].T_world_rig);
     const reg::RigPoseEstimate& e = rig_estimates[s];
     for (std::size_t k = 0; k < e.used.size(); ++k) {
       const reg::AssignedObservation& a = e.used[k];
@@ -478,21 +479,16 @@ HandEyeResult SolveHandEye(const HandEyeInput& in, const HandEyeOptions& options
     problem.SetParameterBlockConstant(cam_params[static_cast<std::size_t>(c)].data());
     problem.SetParameterBlockConstant(cam_poses[static_cast<std::size_t>(c)].data());
   }
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_SCHUR;
-  solver_options.max_num_iterations = 100;
-  solver_options.function_tolerance = 1e-12;
-  solver_options.gradient_tolerance = 1e-12;
-  solver_options.parameter_tolerance = 1e-12;
-  solver_options.num_threads = 1;
+  const ceres::Solver::Options solver_options =
+      solve::DenseSolverOptions(ceres::DENSE_SCHUR, 100, {1e-12, 1e-12, 1e-12});
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
   if (!summary.IsSolutionUsable()) throw InputError("the hand-eye problem did not converge: " + summary.message);
   result.iterations = static_cast<int>(summary.iterations.size());
   result.final_cost = summary.final_cost;
   result.residuals = summary.num_residuals;
-  result.T_rig_cam = calib::FromPoseBlock(rig_cam);
-  result.T_world_pattern = calib::FromPoseBlock(pattern);
+  result.T_rig_cam = solve::FromPoseBlock(rig_cam);
+  result.T_world_pattern = solve::FromPoseBlock(pattern);
 
   // RMS per coordinate in pixels: whitened residuals × σ.
   const auto rms = [&](const std::vector<ceres::ResidualBlockId>& ids,
@@ -515,7 +511,7 @@ HandEyeResult SolveHandEye(const HandEyeInput& in, const HandEyeOptions& options
     for (const reg::AssignedObservation& a : rig_estimates[s].used) {
       marker_sigma.push_back(in.stations[s].markers[static_cast<std::size_t>(a.observation)].sigma_px);
     }
-    result.stations[s].T_world_rig = calib::FromPoseBlock(rigs[s]);
+    result.stations[s].T_world_rig = solve::FromPoseBlock(rigs[s]);
     const double sigma = in.stations[s].probe_sigma_px;
     result.stations[s].rms_px = rms(probe_blocks_of[s], [&](std::size_t) { return sigma; });
   }
@@ -531,10 +527,7 @@ HandEyeResult SolveHandEye(const HandEyeInput& in, const HandEyeOptions& options
   result.rms_witness_pattern_px = rms(pattern_blocks, [&](std::size_t i) { return pattern_sigma[i]; });
 
   // Covariance of T_rig_cam in its tangent space (whitened residuals: no scaling by the cost).
-  ceres::Covariance::Options cov_options;
-  cov_options.algorithm_type = ceres::DENSE_SVD;
-  cov_options.null_space_rank = -1;
-  ceres::Covariance covariance(cov_options);
+  ceres::Covariance covariance(solve::DenseCovarianceOptions(solve::CovarianceRank::kPseudoInverse));
   const std::vector<std::pair<const double*, const double*>> blocks = {{rig_cam.data(), rig_cam.data()}};
   if (!covariance.Compute(blocks, &problem)) throw InputError("the covariance of T_rig_cam could not be computed");
   Eigen::Matrix<double, 6, 6, Eigen::RowMajor> cov;

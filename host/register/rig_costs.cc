@@ -8,14 +8,14 @@
 #include <memory>
 #include <variant>
 
-#include "host/calib/reprojection_cost.h"
+#include "host/solve/reprojection_cost.h"
 
 namespace lightcap::reg {
 namespace {
 
-// 7×6 ∂(x ⊞ δ)/∂δ of a pose block (calib::PoseManifold).
-Eigen::Matrix<double, 7, 6> PosePlusJacobian(const calib::PoseBlock& x) {
-  static const calib::PoseManifold manifold;
+// 7×6 ∂(x ⊞ δ)/∂δ of a pose block (solve::PoseManifold).
+Eigen::Matrix<double, 7, 6> PosePlusJacobian(const solve::PoseBlock& x) {
+  static const solve::PoseManifold manifold;
   Eigen::Matrix<double, 7, 6, Eigen::RowMajor> J;
   manifold.PlusJacobian(x.data(), J.data());
   return J;
@@ -26,7 +26,7 @@ template <typename CameraModel>
 class PointReprojectionCost {
  public:
   PointReprojectionCost(const Eigen::Vector2d& uv, double sigma_px, const double* intrinsics,
-                        const calib::PoseBlock& T_world_cam)
+                        const solve::PoseBlock& T_world_cam)
       : uv_(uv), inv_sigma_(1.0 / sigma_px), T_world_cam_(T_world_cam) {
     std::copy(intrinsics, intrinsics + CameraModel::kNumParams, intrinsics_.begin());
   }
@@ -48,18 +48,18 @@ class PointReprojectionCost {
  private:
   Eigen::Vector2d uv_;
   double inv_sigma_;
-  calib::PoseBlock T_world_cam_;
+  solve::PoseBlock T_world_cam_;
   std::array<double, CameraModel::kNumParams> intrinsics_{};
 };
 
-// The rig-pose residual of calib::ReprojectionCost with the witness's intrinsics and pose held in the functor, so that
+// The rig-pose residual of solve::ReprojectionCost with the witness's intrinsics and pose held in the functor, so that
 // the Jets carry the rig pose's 7 parameters only (the witnesses are fixed while solving; their Jacobians are taken
 // once, for the covariance, with the full ReprojectionCost).
 template <typename CameraModel>
 class RigPoseCost {
  public:
   RigPoseCost(const Eigen::Vector2d& uv, double sigma_px, const Eigen::Vector3d& p_rig, const double* intrinsics,
-              const calib::PoseBlock& T_world_cam)
+              const solve::PoseBlock& T_world_cam)
       : cost_(uv, sigma_px, p_rig), T_world_cam_(T_world_cam) {
     std::copy(intrinsics, intrinsics + CameraModel::kNumParams, intrinsics_.begin());
   }
@@ -71,21 +71,21 @@ class RigPoseCost {
     return cost_(K, cam, T_world_rig, residuals);
   }
   static ceres::CostFunction* Create(const Eigen::Vector2d& uv, double sigma_px, const Eigen::Vector3d& p_rig,
-                                     const double* intrinsics, const calib::PoseBlock& T_world_cam) {
+                                     const double* intrinsics, const solve::PoseBlock& T_world_cam) {
     return new ceres::AutoDiffCostFunction<RigPoseCost, 2, 7>(
         new RigPoseCost(uv, sigma_px, p_rig, intrinsics, T_world_cam));
   }
 
  private:
-  calib::ReprojectionCost<CameraModel> cost_;
-  calib::PoseBlock T_world_cam_;
+  solve::ReprojectionCost<CameraModel> cost_;
+  solve::PoseBlock T_world_cam_;
   std::array<double, CameraModel::kNumParams> intrinsics_{};
 };
 
 template <typename Model>
 bool LineariseT(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-                const calib::PoseBlock& cam_block, const calib::PoseBlock& rig_block, Linearised* out) {
-  std::unique_ptr<ceres::CostFunction> cost(calib::ReprojectionCost<Model>::Create(o.uv_px, o.sigma_px, p_rig));
+                const solve::PoseBlock& cam_block, const solve::PoseBlock& rig_block, Linearised* out) {
+  std::unique_ptr<ceres::CostFunction> cost(solve::ReprojectionCost<Model>::Create(o.uv_px, o.sigma_px, p_rig));
   const double* params[3] = {cam.intrinsics.params.data(), cam_block.data(), rig_block.data()};
   Eigen::Matrix<double, 2, Model::kNumParams, Eigen::RowMajor> JK;
   Eigen::Matrix<double, 2, 7, Eigen::RowMajor> Jc, Jr;
@@ -101,7 +101,7 @@ bool LineariseT(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const 
 // Jets directly (no cost-function allocation on this hot path).
 template <typename Model>
 bool LineariseRigT(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-                   const calib::PoseBlock& cam_block, const calib::PoseBlock& rig_block, Eigen::Vector2d* r,
+                   const solve::PoseBlock& cam_block, const solve::PoseBlock& rig_block, Eigen::Vector2d* r,
                    Eigen::Matrix<double, 2, 6>* J) {
   using Jet = ceres::Jet<double, 7>;
   const RigPoseCost<Model> cost(o.uv_px, o.sigma_px, p_rig, cam.intrinsics.params.data(), cam_block);
@@ -118,7 +118,7 @@ bool LineariseRigT(const MarkerObservation& o, const Eigen::Vector3d& p_rig, con
 }
 
 template <typename Model>
-bool LinearisePointT(const MarkerObservation& o, const WitnessCamera& cam, const calib::PoseBlock& cam_block,
+bool LinearisePointT(const MarkerObservation& o, const WitnessCamera& cam, const solve::PoseBlock& cam_block,
                      const Eigen::Vector3d& X, Eigen::Vector2d* r, Eigen::Matrix<double, 2, 3>* J) {
   using Jet = ceres::Jet<double, 3>;
   const PointReprojectionCost<Model> cost(o.uv_px, o.sigma_px, cam.intrinsics.params.data(), cam_block);
@@ -134,7 +134,7 @@ bool LinearisePointT(const MarkerObservation& o, const WitnessCamera& cam, const
 
 }  // namespace
 
-bool LinearisePoint(const MarkerObservation& o, const WitnessCamera& cam, const calib::PoseBlock& cam_block,
+bool LinearisePoint(const MarkerObservation& o, const WitnessCamera& cam, const solve::PoseBlock& cam_block,
                     const Eigen::Vector3d& X, Eigen::Vector2d* r, Eigen::Matrix<double, 2, 3>* J) {
   return std::visit(
       [&](const auto& m) { return LinearisePointT<std::decay_t<decltype(m)>>(o, cam, cam_block, X, r, J); },
@@ -142,14 +142,14 @@ bool LinearisePoint(const MarkerObservation& o, const WitnessCamera& cam, const 
 }
 
 bool Linearise(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-               const calib::PoseBlock& cam_block, const calib::PoseBlock& rig_block, Linearised* out) {
+               const solve::PoseBlock& cam_block, const solve::PoseBlock& rig_block, Linearised* out) {
   return std::visit(
       [&](const auto& m) { return LineariseT<std::decay_t<decltype(m)>>(o, p_rig, cam, cam_block, rig_block, out); },
       cam.intrinsics.model);
 }
 
 ceres::CostFunction* PoseCost(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-                              const calib::PoseBlock& cam_block) {
+                              const solve::PoseBlock& cam_block) {
   return std::visit(
       [&](const auto& m) -> ceres::CostFunction* {
         return RigPoseCost<std::decay_t<decltype(m)>>::Create(o.uv_px, o.sigma_px, p_rig, cam.intrinsics.params.data(),
@@ -159,7 +159,7 @@ ceres::CostFunction* PoseCost(const MarkerObservation& o, const Eigen::Vector3d&
 }
 
 bool LineariseRig(const MarkerObservation& o, const Eigen::Vector3d& p_rig, const WitnessCamera& cam,
-                  const calib::PoseBlock& cam_block, const calib::PoseBlock& rig_block, Eigen::Vector2d* r,
+                  const solve::PoseBlock& cam_block, const solve::PoseBlock& rig_block, Eigen::Vector2d* r,
                   Eigen::Matrix<double, 2, 6>* J) {
   return std::visit(
       [&](const auto& m) {

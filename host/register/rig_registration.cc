@@ -20,12 +20,13 @@
 
 #include "common/base/error.h"
 #include "common/geometry/rotation.h"
-#include "host/calib/pose_manifold.h"
-#include "host/calib/reprojection_cost.h"
 #include "host/register/rig_costs.h"
 #include "host/register/rig_geometry.h"
 #include "host/register/sphere_centroid.h"
 #include "host/register/still_window.h"
+#include "host/solve/pose_manifold.h"
+#include "host/solve/reprojection_cost.h"
+#include "host/solve/solver_options.h"
 
 namespace lightcap::reg {
 namespace {
@@ -99,22 +100,14 @@ struct Candidate {
 
 // The pre-computed per-camera data of one EstimateRigPose call.
 struct CameraBlocks {
-  std::vector<calib::PoseBlock> pose;
+  std::vector<solve::PoseBlock> pose;
   std::vector<Eigen::Vector3d> centre;
 };
 
+// 3 or 6 parameters: the normal equations are tiny. Converged when a step changes the pose by < 1e-9 relative
+// (≈ 3 nm at 3 m, ≪ its σ) or the cost by < 1e-10.
 ceres::Solver::Options SmallSolverOptions() {
-  ceres::Solver::Options s;
-  s.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 3 or 6 parameters: the normal equations are tiny
-  s.max_num_iterations = 30;
-  s.num_threads = 1;
-  s.logging_type = ceres::SILENT;
-  s.minimizer_progress_to_stdout = false;
-  // Converged when a step changes the pose by < 1e-9 relative (≈ 3 nm at 3 m, ≪ its σ) or the cost by < 1e-10.
-  s.function_tolerance = 1e-10;
-  s.gradient_tolerance = 1e-12;
-  s.parameter_tolerance = 1e-9;
-  return s;
+  return solve::DenseSolverOptions(ceres::DENSE_NORMAL_CHOLESKY, 30, {1e-10, 1e-12, 1e-9});
 }
 
 // Everything of one estimate, plus the measurement-only covariance for motion tests.
@@ -496,24 +489,24 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
   for (int m = 0; m < num_markers; ++m)
     for (int pi : preps_of_marker[m])
       if (!preps[pi].rejected) assigned.push_back({preps[pi].obs, m});
-  calib::PoseBlock rig_block = calib::ToPoseBlock(T);
+  solve::PoseBlock rig_block = solve::ToPoseBlock(T);
   for (int round = 0; round < 3; ++round) {
     // The detections of one (camera, marker) collapsed to one observation (MeanObservation).
     std::map<std::pair<int, int>, std::vector<int>> detections;
-    for (const AssignedObservation& a : assigned) detections[{obs[a.observation].camera, a.marker}].push_back(a.observation);
+    for (const AssignedObservation& a : assigned)
+      detections[{obs[a.observation].camera, a.marker}].push_back(a.observation);
     ceres::Problem::Options po;
     po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     ceres::Problem problem(po);
-    static calib::PoseManifold manifold;  // stateless; Ceres only calls its const methods
+    static solve::PoseManifold manifold;  // stateless; Ceres only calls its const methods
     for (const auto& [key, dets] : detections) {
-      problem.AddResidualBlock(
-          PoseCost(MeanObservation(obs, dets), rig.markers[key.second].position_rig_m, cams[key.first],
-                   blocks.pose[key.first]),
-          CollapsedHuber(kHuberSigma, dets.size()), rig_block.data());
+      problem.AddResidualBlock(PoseCost(MeanObservation(obs, dets), rig.markers[key.second].position_rig_m,
+                                        cams[key.first], blocks.pose[key.first]),
+                               CollapsedHuber(kHuberSigma, dets.size()), rig_block.data());
     }
     problem.SetManifold(rig_block.data(), &manifold);
     ceres::Solver::Summary summary;
-    const calib::PoseBlock start = rig_block;
+    const solve::PoseBlock start = rig_block;
     ceres::Solve(solver, &problem, &summary);
     if (!summary.IsSolutionUsable() ||
         !std::all_of(rig_block.begin(), rig_block.end(), [](double v) { return std::isfinite(v); })) {
@@ -521,7 +514,7 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
       if (round == 0) return fail("the rig pose refinement failed: " + summary.message);
     }
     // Outliers against the refined pose: each detection against its marker's one projection per camera.
-    const Rigid3d T_ref = calib::FromPoseBlock(rig_block);
+    const Rigid3d T_ref = solve::FromPoseBlock(rig_block);
     std::map<std::pair<int, int>, std::optional<Eigen::Vector2d>> projected;
     for (const auto& [key, dets] : detections) {
       const auto uv = Project(cams[key.first].intrinsics,
@@ -545,7 +538,7 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
     assigned = std::move(kept);
     if (!changed) break;
   }
-  T = calib::FromPoseBlock(rig_block);
+  T = solve::FromPoseBlock(rig_block);
 
   // Residuals, RMS, and the covariance: H⁻¹ of the whitened problem plus the witnesses' propagated covariance.
   Mat6 H = Mat6::Zero();
@@ -561,8 +554,8 @@ CoreResult Core(const Rig& rig, const std::vector<WitnessCamera>& cams, const Ca
     auto [it, fresh] = groups.try_emplace({o.camera, a.marker});
     MarkerLinearisation& g = it->second;
     if (fresh) {
-      g.ok = Linearise(o, rig.markers[a.marker].position_rig_m, cams[o.camera], blocks.pose[o.camera], rig_block,
-                       &g.unit);
+      g.ok =
+          Linearise(o, rig.markers[a.marker].position_rig_m, cams[o.camera], blocks.pose[o.camera], rig_block, &g.unit);
       if (g.ok) {
         g.unit.r = g.unit.r * o.sigma_px + o.uv_px;
         g.unit.J_rig *= o.sigma_px;
@@ -687,7 +680,7 @@ RigPoseEstimate EstimateOnCentres(const Rig& rig, const std::vector<WitnessCamer
       failed.problem = "witness camera " + c.id + ": " + (bad.empty() ? "pose_sigma is not finite" : bad);
       return failed;
     }
-    blocks.pose.push_back(calib::ToPoseBlock(c.T_world_cam));
+    blocks.pose.push_back(solve::ToPoseBlock(c.T_world_cam));
     blocks.centre.push_back(c.T_world_cam.translation);
   }
   // Observations in time order (the tracks link consecutive frames); bad camera indices out.

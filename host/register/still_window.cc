@@ -79,7 +79,7 @@ bool RefineOnSubset(const std::map<std::pair<int, int>, MarkerLinearisation>& at
 }
 
 void RefinePoint(const std::vector<std::pair<int, MarkerObservation>>& observations,
-                 const std::vector<WitnessCamera>& cams, const std::vector<calib::PoseBlock>& poses,
+                 const std::vector<WitnessCamera>& cams, const std::vector<solve::PoseBlock>& poses,
                  Eigen::Vector3d* X) {
   // The cost at p and its normal equations (H = Σ JᵀJ, g = Σ Jᵀr); infinite when a camera cannot project p.
   auto cost = [&](const Eigen::Vector3d& p, Eigen::Matrix3d* H, Eigen::Vector3d* g) {

@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "common/geometry/rigid3.h"
-#include "host/calib/pose_manifold.h"
 #include "host/register/rig_costs.h"
 #include "host/register/rig_registration.h"
+#include "host/solve/pose_manifold.h"
 
 namespace ceres {
 class LossFunction;
@@ -58,7 +58,7 @@ bool RefineOnSubset(const std::map<std::pair<int, int>, MarkerLinearisation>& at
 // linear at these distances); a step that does not lower the cost is halved, and *X is left as it was when no step
 // helps.
 void RefinePoint(const std::vector<std::pair<int, MarkerObservation>>& observations,
-                 const std::vector<WitnessCamera>& cams, const std::vector<calib::PoseBlock>& poses,
+                 const std::vector<WitnessCamera>& cams, const std::vector<solve::PoseBlock>& poses,
                  Eigen::Vector3d* X);
 
 }  // namespace lightcap::reg

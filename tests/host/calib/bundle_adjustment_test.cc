@@ -9,13 +9,16 @@
 #include "common/geometry/rotation.h"
 #include "host/calib/bundle_adjustment.h"
 #include "host/calib/intrinsics_init.h"
-#include "host/calib/pose_manifold.h"
-#include "host/calib/reprojection_cost.h"
+#include "host/solve/pose_manifold.h"
+#include "host/solve/reprojection_cost.h"
 #include "host/calib/synthetic_scene.h"
 #include "tests/testing/test_support.h"
 
 namespace lightcap::calib {
 namespace {
+
+using solve::ReprojectionCost;
+using solve::RightQuaternionManifold;
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 

@@ -8,12 +8,14 @@
 #include "common/io/calibration_file.h"
 #include "common/io/text_file.h"
 #include "host/calib/calibration_report.h"
-#include "host/calib/pose_conversion.h"
+#include "host/solve/pose_conversion.h"
 #include "host/calib/synthetic_scene.h"
 #include "tests/testing/test_support.h"
 
 namespace lightcap::calib {
 namespace {
+
+using solve::ToRigid3d;
 
 TEST(CalibrationOutputs, FilesRoundTrip) {
   SyntheticSceneOptions o;

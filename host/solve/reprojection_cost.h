@@ -7,7 +7,7 @@
 
 #include "common/geometry/rotation.h"
 
-namespace lightcap::calib {
+namespace lightcap::solve {
 
 // Residual of pattern point p_pattern (pattern frame, metres) observed at pixel observed_px with standard deviation
 // sigma_px per coordinate:
@@ -56,4 +56,4 @@ class ReprojectionCost {
   Eigen::Vector3d p_pattern_;
 };
 
-}  // namespace lightcap::calib
+}  // namespace lightcap::solve

@@ -1,7 +1,7 @@
 // Isometry3d ↔ Rigid3d for the studio and calibration-file pose fields.
-#include "host/calib/pose_conversion.h"
+#include "host/solve/pose_conversion.h"
 
-namespace lightcap::calib {
+namespace lightcap::solve {
 
 void AssignPose(const Rigid3d& from, Eigen::Isometry3d* to) {
   to->setIdentity();
@@ -18,4 +18,4 @@ Rigid3d ToRigid3d(const Eigen::Isometry3d& T) {
   return out;
 }
 
-}  // namespace lightcap::calib
+}  // namespace lightcap::solve

@@ -8,7 +8,7 @@
 
 #include "common/geometry/rigid3.h"
 
-namespace lightcap::calib {
+namespace lightcap::solve {
 
 // Unit quaternion q = (w, x, y, z) (Ceres' and rotation.h's array order) perturbed on the right:
 //   Plus(q, ω) = q ⊗ Exp(ω),  Exp(ω) = (cos(|ω|/2), sin(|ω|/2)·ω/|ω|),
@@ -43,4 +43,4 @@ inline Rigid3d FromPoseBlock(const PoseBlock& b) {
   return Rigid3d(Eigen::Quaterniond(b[0], b[1], b[2], b[3]).normalized(), Eigen::Vector3d(b[4], b[5], b[6]));
 }
 
-}  // namespace lightcap::calib
+}  // namespace lightcap::solve

@@ -1,5 +1,5 @@
 // RightQuaternionManifold: exponential map on the right of a unit quaternion, and its Jacobians.
-#include "host/calib/pose_manifold.h"
+#include "host/solve/pose_manifold.h"
 
 #include <Eigen/Geometry>
 
@@ -7,7 +7,7 @@
 
 #include "common/geometry/rotation.h"
 
-namespace lightcap::calib {
+namespace lightcap::solve {
 namespace {
 
 Eigen::Quaterniond FromArray(const double* q) { return Eigen::Quaterniond(q[0], q[1], q[2], q[3]); }
@@ -54,4 +54,4 @@ bool RightQuaternionManifold::MinusJacobian(const double* x, double* jacobian) c
   return true;
 }
 
-}  // namespace lightcap::calib
+}  // namespace lightcap::solve

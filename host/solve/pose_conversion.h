@@ -8,7 +8,7 @@
 
 #include "common/geometry/rigid3.h"
 
-namespace lightcap::calib {
+namespace lightcap::solve {
 
 // *to = from, as an isometry [R t; 0 0 0 1] with R from the unit quaternion.
 void AssignPose(const Rigid3d& from, Eigen::Isometry3d* to);
@@ -19,4 +19,4 @@ inline void AssignPose(const Rigid3d& from, Rigid3d* to) { *to = from; }
 Rigid3d ToRigid3d(const Eigen::Isometry3d& T);
 inline Rigid3d ToRigid3d(const Rigid3d& T) { return T; }
 
-}  // namespace lightcap::calib
+}  // namespace lightcap::solve

@@ -5,7 +5,7 @@
 
 #include <glog/logging.h>
 
-namespace lightcap::calib {
+namespace lightcap::solve {
 
 class GlogQuiet {
  public:
@@ -18,4 +18,4 @@ class GlogQuiet {
   int saved_;
 };
 
-}  // namespace lightcap::calib
+}  // namespace lightcap::solve
