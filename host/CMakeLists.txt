@@ -22,8 +22,10 @@ set(calib_sources calib/calibration_data.cc calib/bundle_adjustment.cc calib/int
 lightcap_add_library(host_solve
   SOURCES solve/pose_manifold.cc solve/pose_conversion.cc solve/solver_options.cc
   PUBLIC_DEPS lightcap::common Ceres::ceres)
-set(register_sources register/rig_registration.cc register/rig_geometry.cc register/rig_costs.cc
+set(register_sources register/rig_registration.cc register/rig_association.cc register/rig_triangulation.cc
+                     register/rig_pose.cc register/rig_checks.cc register/rig_geometry.cc register/rig_costs.cc
                      register/marker_log.cc register/probe_registration.cc register/hand_eye.cc
+                     register/hand_eye_input.cc register/hand_eye_pnp.cc
                      register/still_window.cc register/sphere_centroid.cc)
 set(report_sources report/plot.cc)
 list(APPEND report_sources report/floor_illuminance.cc report/report_inputs.cc report/report_plots.cc
