@@ -109,7 +109,8 @@ Window PrepareWindow(const Rig& rig, const std::vector<WitnessCamera>& cams, con
   return w;
 }
 
-// Steps 1–6 with every observation taken as the projection of its marker's centre; *association: the window's.
+// Steps 1–6 with every observation taken as the projection of its marker's centre; *association: the window's
+// (steps 1–4 on all of its observations).
 RigPoseEstimate EstimateOnCentres(const Rig& rig, const std::vector<WitnessCamera>& cams,
                                   const std::vector<MarkerObservation>& obs, const RegistrationOptions& options,
                                   const Window& w, Association* association) {
@@ -154,11 +155,17 @@ RigPoseEstimate EstimateRigPose(const Rig& rig, const std::vector<WitnessCamera>
   RigPoseEstimate e = EstimateOnCentres(rig, cams, obs, options, w, &association);
   e.sphere_offset_px.assign(e.used.size(), Eigen::Vector2d::Zero());
   // The sphere model: the offsets at the first pose are off by a fraction of themselves (the pose moved by them);
-  // the second pass takes the remainder to second order, like CorrectCircleCentroids.
+  // the second pass takes the remainder to second order, like CorrectCircleCentroids. A sub-pixel δ leaves the
+  // association (steps 1–4) and the per-frame motion check as they were: each pass repeats steps 5–6 and the
+  // window's motion check on the corrected observations, the rays through their means.
   for (int pass = 0; pass < 2 && e.ok && options.sphere_model; ++pass) {
     std::vector<Eigen::Vector2d> offset_of_obs;
     const std::vector<MarkerObservation> corrected = CorrectSphereCentroids(rig, cams, obs, e, &offset_of_obs);
-    RigPoseEstimate next = EstimateOnCentres(rig, cams, corrected, options, w, nullptr);
+    Association kept = association;
+    RefreshTrackRays(cams, corrected, &kept);
+    RigPoseEstimate next =
+        SolveAssociated(rig, cams, w.blocks, corrected, options, std::move(kept), /*check_motion=*/true).estimate;
+    for (const auto& r : w.failed.rejected) next.rejected.push_back(r);
     if (!next.ok) break;  // keep the pose of the centres (a failure here would be the model's, not the data's)
     next.sphere_offset_px.clear();
     for (const AssignedObservation& a : next.used) {
