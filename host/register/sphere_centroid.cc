@@ -2,6 +2,7 @@
 #include "host/register/sphere_centroid.h"
 
 #include <limits>
+#include <map>
 #include <optional>
 
 #include "common/camera/camera_model.h"
@@ -40,10 +41,16 @@ std::vector<MarkerObservation> CorrectSphereCentroids(const Rig& rig, const std:
       if (uv && (*uv - obs[i].uv_px).norm() < best) best = (*uv - obs[i].uv_px).norm(), marker_of[i] = static_cast<int>(m);
     }
   }
+  // δ depends on the camera, the marker and the pose only: one sphere image per (camera, marker) serves every frame.
+  std::map<std::pair<int, int>, Eigen::Vector2d> offset_of;
   for (std::size_t i = 0; i < obs.size(); ++i) {
     if (marker_of[i] < 0) continue;
-    const WitnessCamera& cam = cams[static_cast<std::size_t>(obs[i].camera)];
-    offsets[i] = SphereCentroidOffset(rig, marker_of[i], cam, estimate.T_world_rig);
+    const auto [it, fresh] = offset_of.try_emplace({obs[i].camera, marker_of[i]});
+    if (fresh) {
+      const WitnessCamera& cam = cams[static_cast<std::size_t>(obs[i].camera)];
+      it->second = SphereCentroidOffset(rig, marker_of[i], cam, estimate.T_world_rig);
+    }
+    offsets[i] = it->second;
     out[i].uv_px -= offsets[i];
   }
   if (offset_of_obs != nullptr) *offset_of_obs = std::move(offsets);
