@@ -25,7 +25,7 @@ list(APPEND report_sources report/floor_illuminance.cc report/report_inputs.cc r
                            report/light_report.cc)
 set(lights_sources lights/probe_rays.cc lights/light_triangulation.cc lights/blob_matching.cc
                    lights/falloff_fit.cc lights/light_estimator.cc lights/lights_file.cc lights/light_compare.cc
-                   lights/synthetic_lights.cc)
+                   lights/synthetic_lights.cc lights/rig_offset.cc lights/rig_offset_file.cc)
 lightcap_find(TinyGLTF DEBIAN libtinygltf-dev)
 set(export_sources export/spot_cone.cc export/export_scene.cc export/gltf_writer.cc export/usd_writer.cc
                    export/ies_writer.cc export/json_writer.cc)

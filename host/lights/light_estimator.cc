@@ -75,45 +75,47 @@ int LightEstimates::NumNotOk() const {
   return n;
 }
 
-LightEstimates EstimateLights(const CameraIntrinsics& probe_camera, const std::vector<ProbeView>& views,
-                              const session::ProbeBlobs& blobs, std::optional<double> radiometric_alpha,
-                              const EstimateOptions& options) {
-  std::string why;
-  if (!options.Check(&why)) throw InputError("estimate options: " + why);
-  const calib::GlogQuiet quiet;
-  LightEstimates e;
-  e.radiometric_alpha = radiometric_alpha;
-  if (!radiometric_alpha)
-    e.warnings.push_back("radiometric_alpha is not measured: run lightcap radiometric; using alpha = 0");
-  const double alpha = radiometric_alpha.value_or(0.0);
-  int without_pose = 0;
-  const std::vector<BlobRay> rays = BuildRays(probe_camera, views, blobs, options.centroid_sigma_px, &without_pose);
-  if (without_pose > 0)
-    e.warnings.push_back(std::to_string(without_pose) + " probes with blobs have no pose and take no part");
-  e.num_probes = static_cast<int>(views.size());
-  e.num_blobs = static_cast<int>(rays.size());
+namespace {
 
+Matching MatchRays(const std::vector<BlobRay>& rays, const std::vector<ProbeView>& views,
+                   const EstimateOptions& options) {
   MatchingOptions mopt;
   mopt.triangulation.gate_sigma = options.gate_sigma;
   mopt.triangulation.min_triangulation_angle_deg = options.min_triangulation_angle_deg;
   mopt.exhaustive = options.exhaustive_matching;
   mopt.first_pass_angle_deg = options.first_pass_angle_deg;
-  const Matching matching = MatchBlobs(rays, views, mopt);
+  return MatchBlobs(rays, views, mopt);
+}
+
+TriangulationOptions LightTriangulationOptions(const EstimateOptions& options, double systematic_sigma_rad) {
+  TriangulationOptions topt;
+  topt.gate_sigma = options.gate_sigma;
+  topt.min_triangulation_angle_deg = options.min_triangulation_angle_deg;
+  topt.systematic_sigma_rad = systematic_sigma_rad;
+  return topt;
+}
+
+std::string SystematicWarning(double sigma_rad) {
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "the rays miss their lights by more than their sigma explains (a systematic %.3f deg per ray, "
+                "matched with it): a systematic pose error such as T_rig_cam or a moved camera; positions are "
+                "biased beyond their sigma",
+                sigma_rad * 180.0 / std::numbers::pi);
+  return buf;
+}
+
+// The lights of a matching: triangulation, fall-off, the checks, ids in position order, single-probe blobs.
+// `common`: with a refined rig offset, the views are rig-only (rig_offset.h) and every light's covariance takes the
+// offset's common share (CommonOffsetCovariance) before its fall-off fit.
+void FitLights(const std::vector<BlobRay>& rays, const std::vector<ProbeView>& views, const Matching& matching,
+               double alpha, const EstimateOptions& options, const RigViews* common, LightEstimates* out) {
+  LightEstimates& e = *out;
   e.matching = matching.stats;
   e.first_pass_angle_deg = options.first_pass_angle_deg;
   e.systematic_sigma_rad = matching.systematic_sigma_rad;
-  if (matching.systematic_sigma_rad > 0) {
-    char buf[320];
-    std::snprintf(buf, sizeof buf,
-                  "the rays miss their lights by more than their sigma explains (a systematic %.3f deg per ray, "
-                  "matched with it): a systematic pose error such as T_rig_cam or a moved camera; positions are "
-                  "biased beyond their sigma",
-                  matching.systematic_sigma_rad * 180.0 / std::numbers::pi);
-    e.warnings.push_back(buf);
-  }
-
-  TriangulationOptions topt = mopt.triangulation;
-  topt.systematic_sigma_rad = matching.systematic_sigma_rad;
+  if (matching.systematic_sigma_rad > 0) e.warnings.push_back(SystematicWarning(matching.systematic_sigma_rad));
+  const TriangulationOptions topt = LightTriangulationOptions(options, matching.systematic_sigma_rad);
   FalloffOptions fopt;
   fopt.brightness_sigma_rel = options.brightness_sigma_rel;
   fopt.min_samples = options.min_falloff_samples;
@@ -124,6 +126,9 @@ LightEstimates EstimateLights(const CameraIntrinsics& probe_camera, const std::v
     l.triangulation = TriangulateLight(rays, views, members, topt);
     l.num_gate_admitted = static_cast<int>(members.size());
     if (!l.triangulation.ok) continue;  // MatchBlobs keeps triangulable lights only; a failure here frees its rays
+    if (common != nullptr)
+      l.triangulation.covariance += CommonOffsetCovariance(rays, *common, l.triangulation.rays,
+                                                           l.triangulation.position_m, common->prior.covariance);
     for (int r : l.triangulation.rays) assigned[r] = 1;
     std::vector<FalloffSample> samples;
     for (int r : l.triangulation.rays) {
@@ -190,6 +195,75 @@ LightEstimates EstimateLights(const CameraIntrinsics& probe_camera, const std::v
   if (!e.single_probe_lights.empty())
     e.warnings.push_back(std::to_string(e.single_probe_lights.size()) +
                          " blobs match no light seen by another probe (single-probe lights, not triangulated)");
+}
+
+std::string RefinedNote(const RigOffsetResult& r) {
+  const double rot_deg = r.increment.head<3>().norm() * 180.0 / std::numbers::pi;
+  const double rot_sigma = std::sqrt(r.covariance.topLeftCorner<3, 3>().trace()) * 180.0 / std::numbers::pi;
+  const double t_sigma = std::sqrt(r.covariance.bottomRightCorner<3, 3>().trace()) * 1e3;
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "T_rig_cam refined from %d lights (%d rays): moved %.3f deg and %.2f mm from the prior; sigma "
+                "%.4f deg, %.3f mm (observability %.3g)",
+                r.num_lights, r.num_rays, rot_deg, r.increment.tail<3>().norm() * 1e3, rot_sigma, t_sigma,
+                r.min_singular_value);
+  return buf;
+}
+
+// The rig offset from the first matching's lights (rig_offset.h). When refined: *views become the rig-only poses
+// at the refined T_rig_cam, *rays are rebuilt from them, *refined holds them split with the posterior as the prior
+// (for each light's common share of the offset's covariance), and *matching is re-done when it needed a systematic
+// floor (else its ray sets are kept: the ray indices are the same).
+RigOffsetResult RefineRig(const CameraIntrinsics& probe_camera, const session::ProbeBlobs& blobs,
+                          const EstimateOptions& options, std::vector<ProbeView>* views, std::vector<BlobRay>* rays,
+                          Matching* matching, RigViews* refined) {
+  const RigViews rv = SplitRigViews(*views, *options.rig_prior);
+  const std::vector<BlobRay> rig_rays = BuildRays(probe_camera, rv.rig_only, blobs, options.centroid_sigma_px);
+  const TriangulationOptions topt = LightTriangulationOptions(options, matching->systematic_sigma_rad);
+  std::vector<std::vector<int>> lights;
+  for (const std::vector<int>& members : matching->lights) {
+    const TriangulationResult t = TriangulateLight(*rays, *views, members, topt);
+    if (t.ok) lights.push_back(t.rays);
+  }
+  const RigOffsetResult r = RefineRigOffset(rig_rays, rv, lights, options.rig_offset);
+  if (!r.refined) return r;
+  *views = ComposeViews(rv, r.T_rig_cam, Matrix6d::Zero());
+  *refined = SplitRigViews(*views, RigOffsetPrior{r.T_rig_cam, r.covariance, Matrix6d::Zero(), "refined"});
+  *rays = BuildRays(probe_camera, *views, blobs, options.centroid_sigma_px);
+  if (matching->systematic_sigma_rad > 0) {
+    *matching = MatchRays(*rays, *views, options);
+  }
+  return r;
+}
+
+}  // namespace
+
+LightEstimates EstimateLights(const CameraIntrinsics& probe_camera, const std::vector<ProbeView>& views_in,
+                              const session::ProbeBlobs& blobs, std::optional<double> radiometric_alpha,
+                              const EstimateOptions& options) {
+  std::string why;
+  if (!options.Check(&why)) throw InputError("estimate options: " + why);
+  const calib::GlogQuiet quiet;
+  LightEstimates e;
+  e.radiometric_alpha = radiometric_alpha;
+  if (!radiometric_alpha)
+    e.warnings.push_back("radiometric_alpha is not measured: run lightcap radiometric; using alpha = 0");
+  const double alpha = radiometric_alpha.value_or(0.0);
+  int without_pose = 0;
+  std::vector<ProbeView> views = views_in;
+  std::vector<BlobRay> rays = BuildRays(probe_camera, views, blobs, options.centroid_sigma_px, &without_pose);
+  if (without_pose > 0)
+    e.warnings.push_back(std::to_string(without_pose) + " probes with blobs have no pose and take no part");
+  e.num_probes = static_cast<int>(views.size());
+  e.num_blobs = static_cast<int>(rays.size());
+  Matching matching = MatchRays(rays, views, options);
+  RigViews refined;
+  if (options.rig_prior) {
+    e.prior_systematic_sigma_rad = matching.systematic_sigma_rad;
+    e.rig_offset = RefineRig(probe_camera, blobs, options, &views, &rays, &matching, &refined);
+    e.warnings.push_back(e.rig_offset->refined ? RefinedNote(*e.rig_offset) : e.rig_offset->reason);
+  }
+  FitLights(rays, views, matching, alpha, options, e.rig_offset && e.rig_offset->refined ? &refined : nullptr, &e);
   ApplyPhotometric(options, &e);
   return e;
 }

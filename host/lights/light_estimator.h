@@ -17,6 +17,7 @@
 #include "host/lights/falloff_fit.h"
 #include "host/lights/light_triangulation.h"
 #include "host/lights/probe_rays.h"
+#include "host/lights/rig_offset.h"
 
 namespace lightcap::lights {
 
@@ -37,6 +38,11 @@ struct EstimateOptions {
   double min_spread_deg = 1.0;
   std::optional<PhotometricReading> photometric;
   bool exhaustive_matching = false;  // the bench's baseline (blob_matching.h)
+  // Refine T_rig_cam from the lights with this prior (rig_offset.h, docs/lights.md "Rig offset"): match, solve the
+  // lights and the offset jointly, re-match (when the first matching needed a systematic floor) and estimate the
+  // lights with the refined offset. The views need T_world_rig and must be composed with the prior's T_rig_cam.
+  std::optional<RigOffsetPrior> rig_prior;
+  RigOffsetOptions rig_offset;
   bool Check(std::string* why) const;
 };
 
@@ -90,6 +96,10 @@ struct LightEstimates {
   MatchingStats matching;
   double first_pass_angle_deg = 0.0;  // the option used
   double systematic_sigma_rad = 0.0;  // the final gate's systematic floor (Matching::systematic_sigma_rad)
+  // With EstimateOptions::rig_prior: the refinement (refined or kept, with its observability) and the first
+  // matching's systematic floor, with the prior's T_rig_cam.
+  std::optional<RigOffsetResult> rig_offset;
+  double prior_systematic_sigma_rad = 0.0;
   int NumNotOk() const;
 };
 

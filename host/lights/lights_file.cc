@@ -85,6 +85,25 @@ Json LightJson(const LightEstimate& l) {
   return j;
 }
 
+// The rig offset's refinement (docs/formats.md "Light estimates": added keys within version 1); null without it.
+Json RigOffsetJson(const LightEstimates& e) {
+  if (!e.rig_offset) return nullptr;
+  const RigOffsetResult& r = *e.rig_offset;
+  const Eigen::Quaterniond& q = r.T_rig_cam.rotation;
+  Json sigma = Json::array();
+  for (int i = 0; i < 6; ++i) sigma.push_back(std::sqrt(std::max(0.0, r.covariance(i, i))) * (i < 3 ? kRadToDeg : 1.0));
+  Json j;
+  j["status"] = r.refined ? "refined" : "kept";
+  j["reason"] = r.refined ? "" : r.reason;
+  j["T_rig_cam"] = {{"rotation_wxyz", {q.w(), q.x(), q.y(), q.z()}}, {"translation_m", Vec(r.T_rig_cam.translation)}};
+  j["pose_sigma"] = sigma;
+  j["moved_deg"] = r.increment.head<3>().norm() * kRadToDeg;
+  j["moved_mm"] = r.increment.tail<3>().norm() * 1e3;
+  j["min_singular_value"] = r.min_singular_value;
+  j["prior_systematic_sigma_deg"] = e.prior_systematic_sigma_rad * kRadToDeg;
+  return j;
+}
+
 }  // namespace
 
 std::string LightsJson(const LightEstimates& e, const LightsFileMeta& meta) {
@@ -107,6 +126,7 @@ std::string LightsJson(const LightEstimates& e, const LightsFileMeta& meta) {
   } else {
     j["photometric"] = nullptr;
   }
+  j["rig_offset"] = RigOffsetJson(e);
   j["num_probes"] = e.num_probes;
   j["num_blobs"] = e.num_blobs;
   j["num_matched_blobs"] = e.num_matched_blobs;

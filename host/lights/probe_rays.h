@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,7 @@ struct ProbeView {
   int probe_index = 0;  // as in captures.yaml / blobs.yaml
   Rigid3d T_world_cam;
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  std::optional<Rigid3d> T_world_rig;  // probe_poses.yaml's (the rig offset's refinement needs it, rig_offset.h)
 };
 
 // The ray of one blob.

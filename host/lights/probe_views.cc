@@ -17,6 +17,8 @@ ProbeViewList ReadProbePosesFile(const std::filesystem::path& path) {
   root.CheckKeys({"format", "calibration", "T_rig_cam", "T_rig_cam_source", "num_registered", "num_failed", "probes"});
   session::CheckFormat(root, "lightcap.probe_poses/1");
   ProbeViewList out;
+  if (const std::optional<YamlNode> t = root.Optional("T_rig_cam")) out.T_rig_cam = ParsePoseNode(*t);
+  out.T_rig_cam_source = root.OptionalString("T_rig_cam_source", "");
   for (const YamlNode& p : root.Required("probes").Elements()) {
     p.CheckKeys({"index", "capture_timestamp_ns", "status", "problem", "motion_mm", "T_world_cam", "T_world_rig",
                  "pose_sigma", "covariance", "sigma_deg", "sigma_mm", "rms_px", "frames", "cameras", "markers",
@@ -30,6 +32,7 @@ ProbeViewList ReadProbePosesFile(const std::filesystem::path& path) {
     ProbeView v;
     v.probe_index = index;
     v.T_world_cam = ParsePoseNode(p.Required("T_world_cam"));
+    if (const std::optional<YamlNode> r = p.Optional("T_world_rig")) v.T_world_rig = ParsePoseNode(*r);
     const YamlNode cov_node = p.Required("covariance");
     const std::vector<double> c = cov_node.AsDoubles(36);
     for (int i = 0; i < 36; ++i) v.covariance(i / 6, i % 6) = c[i];
@@ -50,10 +53,12 @@ ProbeViewList ReadProbePosesFile(const std::filesystem::path& path) {
 
 ProbeViewList ProbeViewsFromTruth(const session::Truth& truth) {
   ProbeViewList out;
+  out.T_rig_cam = truth.T_rig_cam;
   for (const session::TruthProbe& p : truth.probes) {
     ProbeView v;
     v.probe_index = p.index;
     v.T_world_cam = p.T_world_probe;
+    v.T_world_rig = p.T_world_rig;
     out.views.push_back(v);
   }
   return out;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,8 +13,10 @@
 namespace lightcap::lights {
 
 struct ProbeViewList {
-  std::vector<ProbeView> views;     // registered probes only, in file order
-  std::vector<std::string> failed;  // "probe 12: <problem>" of every probe with status failed
+  std::vector<ProbeView> views;      // registered probes only, in file order
+  std::vector<std::string> failed;   // "probe 12: <problem>" of every probe with status failed
+  std::optional<Rigid3d> T_rig_cam;  // what registration composed the poses with (probe_poses.yaml)
+  std::string T_rig_cam_source;      // "hand_eye" | "studio" (empty: the truth)
 };
 
 // Strict reader of probe_poses.yaml: unknown keys, a wrong format, a covariance that is not 36 finite numbers

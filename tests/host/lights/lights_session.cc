@@ -38,7 +38,8 @@ LightsSession MakeLightsSession(const std::string& scenario_file, uint64_t seed,
   return s;
 }
 
-ProbeViewList RegisteredViews(const LightsSession& s, int* failed, bool nominal_rig_cam) {
+ProbeViewList RegisteredViews(const LightsSession& s, int* failed, bool nominal_rig_cam,
+                              const Eigen::Matrix<double, 6, 6>& rig_cam_covariance) {
   const session::SessionPaths paths(s.dir);
   std::vector<reg::WitnessCamera> cams;
   for (const StudioCamera* sc : s.studio.CamerasWithRole(CameraRole::kWitness)) {
@@ -53,6 +54,7 @@ ProbeViewList RegisteredViews(const LightsSession& s, int* failed, bool nominal_
   reg::RigCamPrior rig_cam;
   rig_cam.T_rig_cam = nominal_rig_cam ? *s.studio.rig->T_rig_cam : s.truth.T_rig_cam;
   rig_cam.source = "studio";
+  rig_cam.covariance = rig_cam_covariance;
   const reg::MarkerLog log(paths, cams);
   const reg::ProbeRegistration run =
       reg::RegisterProbes(*s.studio.rig, cams, log, session::ReadProbeCaptures(paths.CapturesYaml()), rig_cam, {});
@@ -88,11 +90,12 @@ void ExpectLightsMatchTruth(const std::filesystem::path& lights_json, const sess
     const double beam_err_deg = l["beam_angle_deg"].get<double>() - lamp.BeamAngleRad() * kDeg;
     const double k2_err = l["k2"].get<double>() - lamp.k2;
     const double position_sigma = vec3(l["position_sigma_m"]).norm();
-    std::printf("%-7s position %.2f mm (sigma %.2f), direction %.3f deg (sigma %.3f), k2 %+.3f %% (sigma %.3f %%), "
-                "beam %+.3f deg (sigma %.3f)\n",
-                lamp.id.c_str(), 1e3 * best_d, 1e3 * position_sigma, dir_err_deg,
-                l["direction_sigma_deg"].get<double>(), 100 * k2_err / lamp.k2,
-                100 * l["k2_sigma"].get<double>() / lamp.k2, beam_err_deg, l["beam_angle_sigma_deg"].get<double>());
+    std::printf(
+        "%-7s position %.2f mm (sigma %.2f), direction %.3f deg (sigma %.3f), k2 %+.3f %% (sigma %.3f %%), "
+        "beam %+.3f deg (sigma %.3f)\n",
+        lamp.id.c_str(), 1e3 * best_d, 1e3 * position_sigma, dir_err_deg, l["direction_sigma_deg"].get<double>(),
+        100 * k2_err / lamp.k2, 100 * l["k2_sigma"].get<double>() / lamp.k2, beam_err_deg,
+        l["beam_angle_sigma_deg"].get<double>());
     EXPECT_LT(best_d, 0.01) << lamp.id;
     EXPECT_LT(best_d, 4 * position_sigma) << lamp.id;
     EXPECT_LT(dir_err_deg, 0.5) << lamp.id;

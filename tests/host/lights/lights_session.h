@@ -49,7 +49,11 @@ struct ScopedLightsSession {
 // out/probe_poses.yaml and reads it back with ReadProbePosesFile. *failed receives the failed probes' count.
 // `nominal_rig_cam`: studio.yaml's T_rig_cam instead (the scenario's rig_nominal_error off the truth), as
 // lightcap register uses it when hand-eye is skipped.
-ProbeViewList RegisteredViews(const LightsSession& s, int* failed, bool nominal_rig_cam = false);
+// `rig_cam_covariance`: T_rig_cam's covariance registration composes into every pose (ω, υ; default none), as a
+// hand_eye.yaml's or studio.yaml's T_rig_cam_sigma.
+ProbeViewList RegisteredViews(
+    const LightsSession& s, int* failed, bool nominal_rig_cam = false,
+    const Eigen::Matrix<double, 6, 6>& rig_cam_covariance = Eigen::Matrix<double, 6, 6>::Zero());
 
 // lights.json (`lights_json`) against the truth, as the acceptance says: one light per lamp, each `ok`,
 // within the bars (position 1 cm, direction 0.5°, beam angle 0.5°, relative k2 2 %) and within 4σ of the σs the

@@ -143,13 +143,14 @@ TEST(RigOffsetMatching, CorrectHandEyeIsUnchanged) {
   }
 }
 
-// lightcap estimate on the 0.5° session (the reproduction, poses from out/probe_poses.yaml): four lights,
-// each `outside_model`, the gate's figures in lights.json and on stdout; a --match-angle beyond 10° is bad input.
+// lightcap estimate --no-refine-rig on the 0.5° session (the reproduction, poses from out/probe_poses.yaml;
+// without the flag the rig offset is refined, rig_offset_test.cc): four lights, each `outside_model`, the gate's
+// figures in lights.json and on stdout; a --match-angle beyond 10° is bad input.
 TEST(RigOffsetMatching, EstimateCliReportsTheGate) {
   const testing::LightsSession& s = OffsetSession({0.5, 3});
   int failed = 0;
   testing::RegisteredViews(s, &failed, /*nominal_rig_cam=*/true);
-  const std::string cli = std::string(LIGHTCAP_CLI_PATH) + " estimate " + s.dir.string();
+  const std::string cli = std::string(LIGHTCAP_CLI_PATH) + " estimate --no-refine-rig " + s.dir.string();
   const std::filesystem::path out = s.dir / "out" / "cli_lights.json";
   lightcap::testing::CommandResult r = lightcap::testing::RunCommand(cli + " --out " + out.string());
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;  // lights not ok
