@@ -214,22 +214,16 @@ std::string RefinedNote(const RigOffsetResult& r) {
 // at the refined T_rig_cam, *rays are rebuilt from them, *refined holds them split with the posterior as the prior
 // (for each light's common share of the offset's covariance), and *matching is re-done when it needed a systematic
 // floor (else its ray sets are kept: the ray indices are the same).
-RigOffsetResult RefineRig(const CameraIntrinsics& probe_camera, const session::ProbeBlobs& blobs,
-                          const EstimateOptions& options, std::vector<ProbeView>* views, std::vector<BlobRay>* rays,
+RigOffsetResult RefineRig(const EstimateOptions& options, std::vector<ProbeView>* views, std::vector<BlobRay>* rays,
                           Matching* matching, RigViews* refined) {
   const RigViews rv = SplitRigViews(*views, *options.rig_prior);
-  const std::vector<BlobRay> rig_rays = BuildRays(probe_camera, rv.rig_only, blobs, options.centroid_sigma_px);
-  const TriangulationOptions topt = LightTriangulationOptions(options, matching->systematic_sigma_rad);
-  std::vector<std::vector<int>> lights;
-  for (const std::vector<int>& members : matching->lights) {
-    const TriangulationResult t = TriangulateLight(*rays, *views, members, topt);
-    if (t.ok) lights.push_back(t.rays);
-  }
-  const RigOffsetResult r = RefineRigOffset(rig_rays, rv, lights, options.rig_offset);
+  const std::vector<BlobRay> rig_rays = RaysWithViews(*rays, rv.rig_only);
+  // The matching's lights are the rays their triangulation used (MatchBlobs keeps t.rays).
+  const RigOffsetResult r = RefineRigOffset(rig_rays, rv, matching->lights, options.rig_offset);
   if (!r.refined) return r;
   *views = ComposeViews(rv, r.T_rig_cam, Matrix6d::Zero());
   *refined = SplitRigViews(*views, RigOffsetPrior{r.T_rig_cam, r.covariance, Matrix6d::Zero(), "refined"});
-  *rays = BuildRays(probe_camera, *views, blobs, options.centroid_sigma_px);
+  *rays = RaysWithViews(*rays, *views);
   if (matching->systematic_sigma_rad > 0) {
     *matching = MatchRays(*rays, *views, options);
   }
@@ -260,7 +254,7 @@ LightEstimates EstimateLights(const CameraIntrinsics& probe_camera, const std::v
   RigViews refined;
   if (options.rig_prior) {
     e.prior_systematic_sigma_rad = matching.systematic_sigma_rad;
-    e.rig_offset = RefineRig(probe_camera, blobs, options, &views, &rays, &matching, &refined);
+    e.rig_offset = RefineRig(options, &views, &rays, &matching, &refined);
     e.warnings.push_back(e.rig_offset->refined ? RefinedNote(*e.rig_offset) : e.rig_offset->reason);
   }
   FitLights(rays, views, matching, alpha, options, e.rig_offset && e.rig_offset->refined ? &refined : nullptr, &e);

@@ -45,7 +45,29 @@ Eigen::Matrix<double, 2, 3> ResidualJacobian(const BlobRay& ray, const Eigen::Ve
   return j;
 }
 
+// Origin, direction, basis, covariance_fixed and the gating bounds of `ray` from its bearing and `view`'s pose.
+void SetRayPose(const ProbeView& view, BlobRay* ray) {
+  const Eigen::Matrix3d R = view.T_world_cam.rotation.toRotationMatrix();
+  ray->origin = view.T_world_cam.translation;
+  ray->direction = (R * ray->bearing_cam).normalized();
+  ray->basis = TangentBasis(ray->direction);
+  const Eigen::Matrix<double, 3, 2> basis_cam = R.transpose() * ray->basis;
+  ray->jacobian_rotation = -basis_cam.transpose() * Skew(ray->bearing_cam);
+  ray->covariance_fixed =
+      basis_cam.transpose() * ray->bearing_covariance_cam * basis_cam +
+      ray->jacobian_rotation * view.covariance.topLeftCorner<3, 3>() * ray->jacobian_rotation.transpose();
+  ray->sigma_fixed_rad = std::sqrt(LargestEigenvalue(ray->covariance_fixed));
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(view.covariance.bottomRightCorner<3, 3>());
+  ray->sigma_translation_m = std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
+}
+
 }  // namespace
+
+std::vector<BlobRay> RaysWithViews(const std::vector<BlobRay>& rays, const std::vector<ProbeView>& views) {
+  std::vector<BlobRay> out = rays;
+  for (BlobRay& r : out) SetRayPose(views[r.view], &r);
+  return out;
+}
 
 std::vector<BlobRay> BuildRays(const CameraIntrinsics& probe_camera, const std::vector<ProbeView>& views,
                                const session::ProbeBlobs& blobs, double centroid_sigma_px, int* probes_without_pose) {
@@ -61,7 +83,6 @@ std::vector<BlobRay> BuildRays(const CameraIntrinsics& probe_camera, const std::
       continue;
     }
     const ProbeView& view = views[it->second];
-    const Eigen::Matrix3d R = view.T_world_cam.rotation.toRotationMatrix();
     for (std::size_t k = 0; k < list.blobs.size(); ++k) {
       const session::ProbeBlob& blob = list.blobs[k];
       Eigen::Vector3d b, bx0, bx1, by0, by1;
@@ -79,22 +100,13 @@ std::vector<BlobRay> BuildRays(const CameraIntrinsics& probe_camera, const std::
       ray.view = it->second;
       ray.probe_index = list.probe_index;
       ray.blob_index = static_cast<int>(k);
-      ray.origin = view.T_world_cam.translation;
       ray.bearing_cam = b.normalized();
-      ray.direction = (R * ray.bearing_cam).normalized();
-      ray.basis = TangentBasis(ray.direction);
       ray.theta_rad = std::atan2(ray.bearing_cam.head<2>().norm(), ray.bearing_cam.z());
-      const Eigen::Matrix<double, 3, 2> basis_cam = R.transpose() * ray.basis;
-      Eigen::Matrix2d j_px;
-      j_px.col(0) = basis_cam.transpose() * (bx1 - bx0) / (2 * kStepPx);
-      j_px.col(1) = basis_cam.transpose() * (by1 - by0) / (2 * kStepPx);
-      ray.jacobian_rotation = -basis_cam.transpose() * Skew(ray.bearing_cam);
-      ray.covariance_fixed =
-          centroid_sigma_px * centroid_sigma_px * j_px * j_px.transpose() +
-          ray.jacobian_rotation * view.covariance.topLeftCorner<3, 3>() * ray.jacobian_rotation.transpose();
-      ray.sigma_fixed_rad = std::sqrt(LargestEigenvalue(ray.covariance_fixed));
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(view.covariance.bottomRightCorner<3, 3>());
-      ray.sigma_translation_m = std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
+      Eigen::Matrix<double, 3, 2> j_px;
+      j_px.col(0) = (bx1 - bx0) / (2 * kStepPx);
+      j_px.col(1) = (by1 - by0) / (2 * kStepPx);
+      ray.bearing_covariance_cam = centroid_sigma_px * centroid_sigma_px * j_px * j_px.transpose();
+      SetRayPose(view, &ray);
       ray.centroid_px = blob.centroid_px;
       ray.brightness_sum = blob.brightness_sum;
       ray.saturated = blob.saturated;

@@ -46,6 +46,8 @@ struct BlobRay {
   // Bounds for fast gating: √λmax(covariance_fixed) (rad) and √λmax of the pose's υ block (m).
   double sigma_fixed_rad = 0.0;
   double sigma_translation_m = 0.0;
+  // σ²·J·Jᵀ of the bearing b from the centroid σ (camera frame, J = ∂b/∂px): the pose-independent part.
+  Eigen::Matrix3d bearing_covariance_cam = Eigen::Matrix3d::Zero();
   // The blob itself.
   Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();
   double brightness_sum = 0.0;
@@ -58,6 +60,10 @@ struct BlobRay {
 std::vector<BlobRay> BuildRays(const CameraIntrinsics& probe_camera, const std::vector<ProbeView>& views,
                                const session::ProbeBlobs& blobs, double centroid_sigma_px,
                                int* probes_without_pose = nullptr);
+
+// The same rays with the pose of their view in `views` (same order as the views BuildRays had): origin,
+// direction, basis and covariances again, the unprojection kept (a refined rig offset, rig_offset.h).
+std::vector<BlobRay> RaysWithViews(const std::vector<BlobRay>& rays, const std::vector<ProbeView>& views);
 
 // r(X) of the header comment; false when X is not in front of the ray (d·(X − P) ≤ 1e-9 m).
 bool AngularResidual(const BlobRay& ray, const Eigen::Vector3d& x, Eigen::Vector2d* r);

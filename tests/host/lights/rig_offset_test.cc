@@ -193,7 +193,7 @@ TEST(RigRefine, CorrectOffsetChangesNothing) {
   const ProbeViewList views = testing::RegisteredViews(s, &failed, false, cov);
   const auto time = [&](const EstimateOptions& o, LightEstimates* e) {
     double best = 1e9;
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < 20; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
       *e = EstimateLights(s.probe_camera, views.views, s.blobs, s.studio.radiometric_alpha, o);
       best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
