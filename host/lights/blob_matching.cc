@@ -334,10 +334,6 @@ double EstimateSystematicSigma(Context& c, const std::vector<std::vector<int>>& 
   return std::exp(hi);
 }
 
-void SetPass(Context& c, double systematic_sigma_rad) {
-  c.topt.systematic_sigma_rad = systematic_sigma_rad;
-}
-
 // Re-gates the lights at the systematic floor the evidence gives, until it is stable (within 10 %, or 0 twice):
 // re-assignment, merge, re-assignment from the lights' positions, never a new light (a lamp whose rays miss by a
 // consistent rotation stays one light; rays beyond the new gate are freed).
@@ -346,7 +342,7 @@ void RegateByEvidence(Context& c, std::vector<std::vector<int>>* lights) {
     const double next = EstimateSystematicSigma(c, *lights);
     const double now = c.topt.systematic_sigma_rad;
     if (round > 0 && std::abs(next - now) <= 0.1 * now) break;
-    SetPass(c, next);
+    c.topt.systematic_sigma_rad = next;
     Reassign(c, lights);
     MergeSplitLights(c, lights);
     Reassign(c, lights);
@@ -379,7 +375,7 @@ Matching MatchBlobs(const std::vector<BlobRay>& rays, const std::vector<ProbeVie
   c.min_sin2 = s * s;
   Matching m;
   // The first pass: a gate with an angular floor (a ray within first_pass_angle_deg of a point always passes).
-  SetPass(c, options.first_pass_angle_deg * kDegToRad / options.triangulation.gate_sigma);
+  c.topt.systematic_sigma_rad = options.first_pass_angle_deg * kDegToRad / options.triangulation.gate_sigma;
   if (options.exhaustive) {
     Exhaustive(c, &m.lights);
   } else {

@@ -131,7 +131,9 @@ TEST(HdrMerge, LampClippedInEveryExposureIsFlagged) {
       return (a.centroid_px - s.stats[k].centroid_px).norm() < (b.centroid_px - s.stats[k].centroid_px).norm();
     });
     EXPECT_EQ(near->saturated, k == 0) << k;
-    if (k == 0) EXPECT_LT(near->brightness_sum, s.pixel_radiance[0] * s.stats[0].coverage_px);
+    if (k == 0) {
+      EXPECT_LT(near->brightness_sum, s.pixel_radiance[0] * s.stats[0].coverage_px);
+    }
   }
 }
 
