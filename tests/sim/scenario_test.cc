@@ -107,7 +107,7 @@ TEST(ScenarioErrors, InlineStudioProblemsPointIntoTheScenario) {
   const std::string model = Replace(kSmallScenario, "model: kannala_brandt", "model: fishy");
   EXPECT_EQ(ParseError(model), At(model, "model: fishy") +
                                    "studio.cameras[1].intrinsics.model: unknown camera model 'fishy' (allowed: "
-                                   "pinhole_brown_conrady, kannala_brandt)");
+                                   "pinhole_brown_conrady, kannala_brandt, pinhole_rational)");
   const std::string key = Replace(kSmallScenario, "radiometric_alpha: -0.05", "radiometric_alfa: -0.05");
   EXPECT_EQ(ParseError(key).rfind(At(key, "radiometric_alfa") +
                                       "studio.radiometric_alfa: unknown field 'radiometric_alfa' (did you mean "
