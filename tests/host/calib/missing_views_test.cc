@@ -35,6 +35,16 @@ class MissingViewsTest : public ::testing::Test {
   // the unit's k-th frame of the phase (every unit sends one per view, docs/formats.md "Calibration phase").
   // `strip_pattern`: keep such frames but without their pattern (the unit looked, the pattern was not in view).
   void Rewrite(const std::function<bool(const std::string&, int)>& drop, bool strip_pattern = false) {
+    Edit([&](const std::string& unit, int view, v1::FeatureFrame* frame) {
+      if (!drop(unit, view)) return true;
+      frame->clear_pattern();
+      return strip_pattern;
+    });
+  }
+
+  // Rewrites the log, handing each calibration-phase FeatureFrame to edit(unit, k, frame), k as for Rewrite; a
+  // frame for which edit returns false is left out.
+  void Edit(const std::function<bool(const std::string&, int, v1::FeatureFrame*)>& edit) {
     const session::SessionPaths paths(dir_);
     std::vector<v1::SessionRecord> records;
     {
@@ -50,10 +60,7 @@ class MissingViewsTest : public ::testing::Test {
       if (r.has_phase() && r.phase().phase() == v1::PHASE_CALIBRATION) calibration = r.phase().begin();
       if (calibration && r.has_envelope() && r.envelope().has_features()) {
         const std::string& unit = r.envelope().header().unit_id();
-        if (drop(unit, view_of[unit]++)) {
-          if (!strip_pattern) continue;
-          r.mutable_envelope()->mutable_features()->clear_pattern();
-        }
+        if (!edit(unit, view_of[unit]++, r.mutable_envelope()->mutable_features())) continue;
       }
       writer.Append(r);
     }
@@ -177,31 +184,18 @@ TEST_F(MissingViewsTest, DetectionsOfAnotherBoardAreIgnoredAndNamed) {
   const session::SessionPaths paths(dir_);
   const Studio studio = session::ReadSessionStudio(paths);
   // w2's frames of views 5–9 carry a 6x9 chessboard instead.
-  std::vector<v1::SessionRecord> records;
-  {
-    session::SessionLogReader reader(paths);
-    v1::SessionRecord r;
-    while (reader.Next(&r)) records.push_back(r);
-  }
-  std::filesystem::remove(paths.FeaturesLog());
-  {
-    session::SessionLogWriter writer(paths.FeaturesLog());
-    int view = 0;
-    for (v1::SessionRecord& r : records) {
-      if (r.has_envelope() && r.envelope().header().unit_id() == "edge-w2" && r.envelope().has_features() &&
-          r.envelope().features().has_pattern()) {
-        if (view >= 5 && view < 10) {
-          v1::PatternDetection* p = r.mutable_envelope()->mutable_features()->mutable_pattern();
-          p->set_kind(v1::PATTERN_KIND_CHESSBOARD);
-          p->set_rows(6);
-          p->set_cols(9);
-        }
-        ++view;
-      }
-      writer.Append(r);
+  int view = 0;
+  Edit([&](const std::string& unit, int, v1::FeatureFrame* frame) {
+    if (unit != "edge-w2" || !frame->has_pattern()) return true;
+    if (view >= 5 && view < 10) {
+      v1::PatternDetection* p = frame->mutable_pattern();
+      p->set_kind(v1::PATTERN_KIND_CHESSBOARD);
+      p->set_rows(6);
+      p->set_cols(9);
     }
-    writer.Close();
-  }
+    ++view;
+    return true;
+  });
   SessionInputReport report;
   ReadSessionObservations(paths, studio, {}, &report);
   const std::string expected = "5 detections ignored: 5 6x9 chessboard, not the studio's " +
